@@ -1,0 +1,42 @@
+# atepomdp: `make reproduce` runs chapter 4 end to end, `make test` runs the tests.
+# Both bootstrap the virtual environment and the vendored solver on a fresh machine.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.setup-stamp
+SOLVER := vendor/pomdp-solve/build/pomdp-solve
+JOBS   ?= 2
+RESULTS ?= results
+
+.PHONY: setup solver test lint bench reproduce clean
+
+setup: $(STAMP) solver
+
+$(STAMP): pyproject.toml scripts/install_system_packages.sh
+	bash scripts/install_system_packages.sh
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+solver: $(STAMP)
+	$(MAKE) -C vendor/pomdp-solve all sanitize
+
+test: setup
+	$(MAKE) -C vendor/pomdp-solve check
+	$(PY) -m pytest -q
+
+lint: setup
+	$(VENV)/bin/ruff check atepomdp tests scripts
+	$(VENV)/bin/ruff format --check atepomdp tests scripts
+
+bench: setup
+	$(PY) scripts/bench_solver.py
+
+reproduce: setup
+	$(PY) -m atepomdp reproduce --out $(RESULTS) --jobs $(JOBS)
+
+clean:
+	$(MAKE) -C vendor/pomdp-solve clean
+	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache

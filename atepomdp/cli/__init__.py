@@ -1,0 +1,77 @@
+"""The `atepomdp` command: one click group, one module per subcommand (loaded lazily).
+
+Exit status: 0 success, 1 runtime failure (an `AtepomdpError`), 2 usage error.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+
+import click
+
+from atepomdp import __version__
+from atepomdp.errors import AtepomdpError
+
+# subcommand name -> module under atepomdp.cli defining a click command named `command`
+SUBCOMMANDS: dict[str, str] = {
+    "layouts": "layouts",
+    "show": "show",
+    "build": "build",
+    "inspect": "inspect",
+    "solve": "solve",
+    "trace": "trace",
+    "simulate": "simulate",
+    "reproduce": "reproduce",
+}
+
+
+class LazyGroup(click.Group):
+    """A group whose subcommands are imported only when used, keeping start-up fast."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(
+            name
+            for name, module in SUBCOMMANDS.items()
+            if importlib.util.find_spec(f"atepomdp.cli.{module}") is not None
+        )
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        module = SUBCOMMANDS.get(cmd_name)
+        if module is None or importlib.util.find_spec(f"atepomdp.cli.{module}") is None:
+            return None
+        return importlib.import_module(f"atepomdp.cli.{module}").command
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="atepomdp")
+@click.option("-v", "--verbose", count=True, help="Say more about what is happening.")
+@click.option("-q", "--quiet", is_flag=True, help="Print only results and errors.")
+@click.pass_context
+def cli(ctx: click.Context, verbose: int, quiet: bool) -> None:
+    """Intention inference with ATE-POMDPs: layouts, models, pomdp-solve, simulations."""
+    ctx.ensure_object(dict)
+    ctx.obj["verbosity"] = -1 if quiet else verbose
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the CLI; user mistakes end with a message and exit 1, never a traceback."""
+    try:
+        rc = cli.main(args=argv, prog_name="atepomdp", standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("Aborted.", err=True)
+        sys.exit(1)
+    except click.ClickException as exc:
+        exc.show()
+        sys.exit(exc.exit_code)
+    except AtepomdpError as exc:
+        click.echo(f"Error: {exc}", err=True)
+        sys.exit(1)
+    except KeyboardInterrupt:
+        click.echo("Interrupted.", err=True)
+        sys.exit(130)
+    except OSError as exc:
+        click.echo(f"Error: {exc}", err=True)
+        sys.exit(1)
+    sys.exit(rc if isinstance(rc, int) else 0)
