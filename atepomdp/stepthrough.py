@@ -1,0 +1,131 @@
+"""Algorithm 5, the POMDP simulation standard: step a policy through a model, record the history.
+
+``stepthrough(pomdp, policy, b0, rng=...)`` yields one ``Step`` (s, a, s', z, r, b, b')
+per iteration, like POMDPTools' ``stepthrough``: the action comes from the policy at the
+current belief, the next state and observation are drawn from T and O (through the
+explicit ``numpy.random.Generator``), the belief is updated with ``DiscreteUpdater``. The
+loop ends when it reaches a terminal state (absorbing, reward 0 under every action — the
+ATE-POMDPs' ``terminal``) or after ``max_steps``. ``history(steps, pomdp)`` turns the steps
+into a tidy pandas frame, ``belief_history`` into a long frame of (step, state, probability).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+import pandas as pd
+
+from atepomdp.belief import DiscreteUpdater
+from atepomdp.errors import AtepomdpError
+
+
+class StepthroughError(AtepomdpError):
+    """A step-through asked for something the model cannot give (bad start state or belief)."""
+
+
+class _Policy(Protocol):
+    """Anything that maps a belief to an action index (``AlphaVectorPolicy``, a fixed rule)."""
+
+    def action(self, b: np.ndarray) -> int: ...
+
+
+@dataclass(frozen=True)
+class Step:
+    """One iteration of Algorithm 5: indices of s, a, s', z, the reward r, and b before/after."""
+
+    t: int
+    s: int
+    a: int
+    sp: int
+    z: int
+    r: float
+    b: np.ndarray
+    bp: np.ndarray
+
+
+def terminal_states(pomdp: Any) -> list[int]:
+    """States that every action keeps in place at reward 0 (absorbing and worthless)."""
+    n = len(pomdp.states)
+    stay = np.all(np.isclose(pomdp.T[:, np.arange(n), np.arange(n)], 1.0), axis=0)
+    free = np.all(np.isclose(pomdp.R, 0.0), axis=0)
+    return [int(s) for s in np.flatnonzero(stay & free)]
+
+
+def _draw(rng: np.random.Generator, p: np.ndarray) -> int:
+    """One index drawn from the distribution p (a single uniform draw, reproducible)."""
+    cumulative = np.cumsum(p)
+    return int(
+        min(np.searchsorted(cumulative, rng.random() * cumulative[-1], side="right"), len(p) - 1)
+    )
+
+
+def stepthrough(
+    pomdp: Any,
+    policy: _Policy,
+    b0: np.ndarray | None = None,
+    *,
+    s0: int | None = None,
+    rng: np.random.Generator | None = None,
+    max_steps: int = 1000,
+    terminal: Iterable[int] | None = None,
+) -> Iterator[Step]:
+    """Run Algorithm 5 and yield each step; s0 is drawn from b0 when not given.
+
+    ``b0`` defaults to the model's start belief, ``terminal`` to ``terminal_states``. The
+    true state never leaves the support of T, so the observation it emits always has
+    positive probability under the belief (when s0 is in b0's support).
+    """
+    b = np.array(pomdp.start if b0 is None else b0, dtype=float)
+    if b.shape != (len(pomdp.states),) or not np.isclose(b.sum(), 1.0) or np.any(b < 0):
+        raise StepthroughError(f"b0 must be a distribution over the {len(pomdp.states)} states")
+    rng = rng if rng is not None else np.random.default_rng(0)
+    s = _draw(rng, b) if s0 is None else int(s0)
+    if not 0 <= s < len(pomdp.states):
+        raise StepthroughError(f"start state {s} is out of range")
+    if b[s] <= 0:
+        raise StepthroughError(
+            f"start state {pomdp.states[s]!r} has probability 0 under the initial belief"
+        )
+    stops = set(terminal_states(pomdp) if terminal is None else terminal)
+    updater = DiscreteUpdater(pomdp)
+    for t in range(1, max_steps + 1):
+        if s in stops:
+            return
+        a = int(policy.action(b))
+        sp = _draw(rng, pomdp.T[a, s])
+        z = _draw(rng, pomdp.O[a, sp])
+        r = float(pomdp.R[a, s])
+        bp = updater.update(b, a, z)
+        yield Step(t, s, a, sp, z, r, b, bp)
+        s, b = sp, bp
+
+
+def history(steps: Iterable[Step], pomdp: Any) -> pd.DataFrame:
+    """The recorded steps as a frame: t, s, a, sp, z, r (names) and the running total reward."""
+    rows = [
+        {
+            "t": step.t,
+            "s": pomdp.states[step.s],
+            "a": pomdp.actions[step.a],
+            "sp": pomdp.states[step.sp],
+            "z": pomdp.observations[step.z],
+            "r": step.r,
+        }
+        for step in steps
+    ]
+    frame = pd.DataFrame(rows, columns=["t", "s", "a", "sp", "z", "r"])
+    frame["r_total"] = frame["r"].cumsum()
+    return frame
+
+
+def belief_history(beliefs: Iterable[np.ndarray], states: list[str]) -> pd.DataFrame:
+    """Beliefs b_0, b_1, ... as a long frame (step, state, probability), every state listed."""
+    rows = [
+        {"step": i, "state": name, "probability": float(p)}
+        for i, b in enumerate(beliefs)
+        for name, p in zip(states, b, strict=True)
+    ]
+    return pd.DataFrame(rows, columns=["step", "state", "probability"])
