@@ -69,7 +69,9 @@ def read_alpha(path: str | os.PathLike[str]) -> AlphaVectors:
         if vectors and len(values) != len(vectors[0]):
             raise SolverFileError(
                 f"vector has {len(values)} values, the first had {len(vectors[0])}",
-                name, number, 1,
+                name,
+                number,
+                1,
             )
         vectors.append(values)
         expect_action = True
@@ -99,7 +101,9 @@ def read_pg(path: str | os.PathLike[str]) -> PolicyGraphFile:
         if rows and len(row) != len(rows[0]):
             raise SolverFileError(
                 f"row has {len(row) - 2} successors, the first had {len(rows[0]) - 2}",
-                name, number, 1,
+                name,
+                number,
+                1,
             )
         rows.append(row)
     if not rows:
@@ -108,12 +112,17 @@ def read_pg(path: str | os.PathLike[str]) -> PolicyGraphFile:
     return PolicyGraphFile(table[:, 0], table[:, 1], table[:, 2:])
 
 
-def write_alpha(path: str | os.PathLike[str], alpha: AlphaVectors) -> None:
-    """Write a `.alpha` file in pomdp-solve's layout, atomically (temp file, then rename)."""
+def format_alpha(alpha: AlphaVectors) -> str:
+    """The text of a `.alpha` file in pomdp-solve's layout (`%.25f` values, space after each)."""
     parts = []
     for action, vector in zip(alpha.actions, alpha.vectors, strict=True):
         parts.append(f"{int(action)}\n" + "".join(f"{v:.25f} " for v in vector) + "\n\n")
-    write_atomic(path, "".join(parts))
+    return "".join(parts)
+
+
+def write_alpha(path: str | os.PathLike[str], alpha: AlphaVectors) -> None:
+    """Write a `.alpha` file in pomdp-solve's layout, atomically (temp file, then rename)."""
+    write_atomic(path, format_alpha(alpha))
 
 
 def write_atomic(path: str | os.PathLike[str], text: str) -> None:
@@ -121,6 +130,8 @@ def write_atomic(path: str | os.PathLike[str], text: str) -> None:
     target = Path(path)
     fd, tmp = tempfile.mkstemp(dir=target.parent or ".", prefix=f".{target.name}.")
     try:
+        # mkstemp makes the file private (0600); give it the mode a plain open() would
+        os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "w") as handle:
             handle.write(text)
         os.replace(tmp, target)
@@ -129,17 +140,24 @@ def write_atomic(path: str | os.PathLike[str], text: str) -> None:
         raise
 
 
+def _umask() -> int:
+    """The process's file-creation mask (read by setting and restoring it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def _int(token: str, name: str, line: int, raw: str) -> int:
     try:
         return int(token)
     except ValueError:
-        raise SolverFileError(f"not an integer: {token!r}", name, line,
-                              raw.find(token) + 1) from None
+        raise SolverFileError(
+            f"not an integer: {token!r}", name, line, raw.find(token) + 1
+        ) from None
 
 
 def _float(token: str, name: str, line: int, raw: str) -> float:
     try:
         return float(token)
     except ValueError:
-        raise SolverFileError(f"not a number: {token!r}", name, line,
-                              raw.find(token) + 1) from None
+        raise SolverFileError(f"not a number: {token!r}", name, line, raw.find(token) + 1) from None
