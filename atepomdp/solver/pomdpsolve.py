@@ -1,0 +1,734 @@
+"""The solver object: pomdp-solve's options as a value, `solve` the one verb that runs it.
+
+`PomdpSolve(method="incprune", horizon=8).solve(model_or_path) -> Solution`, as in
+POMDPs.jl. Every run happens in a fresh temporary folder with short file names (`m.POMDP`,
+`out.alpha`, ...), which is removed afterwards, so nothing lands in the caller's folder and
+long or odd paths never reach the C program. The binary is the vendored build unless
+`binary=` or `ATEPOMDP_POMDP_SOLVE` names another; the original pomdp-solve 5.x works too:
+it ignores options it does not know and exits 0 on some failures, so success is judged by
+the `.alpha` it leaves, and the one option it lacks (`-fg_beliefs`) is refused up front.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from atepomdp.errors import AtepomdpError
+from atepomdp.policy import AlphaVectorPolicy, PolicyGraph
+from atepomdp.solver.files import (
+    AlphaVectors,
+    PolicyGraphFile,
+    format_alpha,
+    read_alpha,
+    read_pg,
+    write_atomic,
+)
+
+if TYPE_CHECKING:
+    from atepomdp.model import TabularPOMDP
+    from atepomdp.solver.cache import SolutionCache
+
+ENV_BINARY = "ATEPOMDP_POMDP_SOLVE"
+VENDORED_BINARY = (
+    Path(__file__).resolve().parents[2] / "vendor" / "pomdp-solve" / "build" / "pomdp-solve"
+)
+
+METHODS = ("incprune", "enum", "witness", "twopass", "grid")
+STOP_CRITERIA = ("exact", "weak", "bellman")
+FG_TYPES = ("simplex", "pairwise", "search", "initial")
+
+# file names inside the run folder: short, fixed, free of anything the C side could trip on
+MODEL_NAME = "m.POMDP"
+PREFIX = "out"
+TERMINAL_NAME = "t.alpha"
+BELIEFS_NAME = "b.belief"
+
+# a run with -time_limit that has not ended this long after the limit gets SIGINT (which
+# makes pomdp-solve finish its epoch and write the files), then is killed
+GRACE_FACTOR = 1.0
+GRACE_SECONDS = 30.0
+
+_EPOCH = re.compile(r"Epoch:\s*(\d+)\.\.\.")
+_VECTORS = re.compile(
+    r"(\d+) vectors in\s+([0-9.]+) secs\.(?:\s*\(([0-9.]+) total\))?(?:\s*\(err=([^)]*)\))?"
+)
+_TIME_LIMIT = re.compile(r"time limit", re.IGNORECASE)  # not the header's `time_limit = 0`
+_HAS_FG_BELIEFS = re.compile(r"(?<![\w-])-fg_beliefs\b")  # in the binary's -h text
+_CONVERGED = re.compile(r"\bconverged\b", re.IGNORECASE)
+
+
+class SolverError(AtepomdpError):
+    """pomdp-solve is missing, refused its input, or failed; carries what it said."""
+
+    def __init__(
+        self, message: str, *, returncode: int | None = None, stdout: str = "", stderr: str = ""
+    ) -> None:
+        self.returncode = returncode
+        self.stdout = stdout
+        self.stderr = stderr
+        super().__init__(message)
+
+
+class SolverOptionError(SolverError):
+    """An option pomdp-solve would not accept (unknown name, bad value)."""
+
+
+@dataclass(frozen=True)
+class EpochStat:
+    """One `Epoch: N...V vectors in T secs.` line of the solver's progress."""
+
+    epoch: int
+    vectors: int
+    seconds: float
+    error: float | None = None  # the `(err=…)` the original prints; inf while unbounded
+
+
+@dataclass
+class Solution:
+    """What `PomdpSolve.solve` returns: the policy, its controller and how the run went."""
+
+    policy: AlphaVectorPolicy
+    graph: PolicyGraph | None  # None when the solver wrote no `.pg`
+    epochs: list[EpochStat]
+    stdout: str
+    stderr: str
+    wall_time: float
+    converged: bool  # the solver stopped by its own rule (not by horizon or time)
+    time_limited: bool  # stopped by -time_limit (or by SIGINT at the deadline)
+    options: dict[str, Any]  # method, horizon and every option given, as run
+    binary: str
+    files: dict[str, str] = field(default_factory=dict)  # "alpha" / "pg" -> the solver's text
+    epoch_alphas: list[AlphaVectors] = field(default_factory=list)  # with save_all
+    cached: bool = False
+
+    @property
+    def alpha(self) -> AlphaVectors:
+        """The value function as read from the `.alpha`."""
+        return self.policy.to_alpha()
+
+    @property
+    def n_vectors(self) -> int:
+        """The number of vectors of the final value function."""
+        return len(self.policy)
+
+    def write(self, prefix: str | os.PathLike[str]) -> list[Path]:
+        """Write PREFIX.alpha (and PREFIX.pg) with the solver's own text, atomically."""
+        written = []
+        for suffix in ("alpha", "pg"):
+            if suffix in self.files:
+                path = Path(f"{os.fspath(prefix)}.{suffix}")
+                write_atomic(path, self.files[suffix])
+                written.append(path)
+        return written
+
+
+def find_binary(binary: str | os.PathLike[str] | None = None) -> Path:
+    """The pomdp-solve to run: `binary` (a path or a name on PATH), else $ATEPOMDP_POMDP_SOLVE,
+    else the vendored build; SolverError saying how to get one when it is not there."""
+    if binary is not None:
+        source, candidate = "the given binary", os.fspath(binary)
+    elif os.environ.get(ENV_BINARY):
+        source, candidate = f"${ENV_BINARY}", os.environ[ENV_BINARY]
+    else:
+        source, candidate = "the vendored build", os.fspath(VENDORED_BINARY)
+    path = Path(candidate).expanduser()
+    if os.sep not in candidate and not path.is_file():
+        found = shutil.which(candidate)
+        path = Path(found) if found else path
+    if not path.is_file():
+        hint = (
+            "build it with `make solver`"
+            if source == "the vendored build"
+            else f"or unset {ENV_BINARY} to use the vendored build"
+        )
+        raise SolverError(f"pomdp-solve not found: {source} {candidate} does not exist ({hint})")
+    if not os.access(path, os.X_OK):
+        raise SolverError(f"pomdp-solve at {path} is not executable")
+    return path.resolve()
+
+
+_HELP_CACHE: dict[tuple[str, int, int], str] = {}
+
+
+def binary_help(binary: Path) -> str:
+    """The binary's `-h` text (both stdout and stderr), memoised per file version."""
+    st = binary.stat()
+    key = (str(binary), st.st_mtime_ns, st.st_size)
+    if key not in _HELP_CACHE:
+        try:
+            done = subprocess.run(
+                [str(binary), "-h"],
+                capture_output=True,
+                text=True,
+                timeout=30,
+                stdin=subprocess.DEVNULL,
+                errors="replace",
+            )
+        except (OSError, subprocess.TimeoutExpired) as exc:
+            raise SolverError(f"could not run {binary} -h: {exc}") from None
+        _HELP_CACHE[key] = done.stdout + done.stderr
+    return _HELP_CACHE[key]
+
+
+def _number(
+    name: str,
+    value: Any,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    strict_low: bool = False,
+) -> float:
+    """A float option within bounds, or a SolverOptionError naming it."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise SolverOptionError(f"option {name!r}: expected a number, got {value!r}") from None
+    if math.isnan(number) or math.isinf(number):
+        raise SolverOptionError(f"option {name!r}: expected a finite number, got {value!r}")
+    if low is not None and (number < low or (strict_low and number == low)):
+        sign = ">" if strict_low else ">="
+        raise SolverOptionError(f"option {name!r}: must be {sign} {low}, got {value!r}")
+    if high is not None and number > high:
+        raise SolverOptionError(f"option {name!r}: must be <= {high}, got {value!r}")
+    return number
+
+
+def _integer(name: str, value: Any, low: int) -> int:
+    """An integer option >= low, or a SolverOptionError naming it."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise SolverOptionError(f"option {name!r}: expected an integer, got {value!r}")
+    if value < low:
+        raise SolverOptionError(f"option {name!r}: must be >= {low}, got {value!r}")
+    return int(value)
+
+
+def _choice(name: str, value: Any, choices: Sequence[str]) -> str:
+    """One of the accepted words, or a SolverOptionError listing them."""
+    if value not in choices:
+        raise SolverOptionError(f"option {name!r}: {value!r} is not one of {', '.join(choices)}")
+    return str(value)
+
+
+def _flag(name: str, value: Any) -> bool:
+    """A boolean option (pomdp-solve's `true` / `false`)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise SolverOptionError(f"option {name!r}: expected True or False, got {value!r}")
+    return bool(value)
+
+
+def _terminal(name: str, value: Any) -> AlphaVectors | Path:
+    """Terminal values: an AlphaVectors or the path of an existing `.alpha` file."""
+    if isinstance(value, AlphaVectors):
+        return value
+    path = Path(os.fspath(value))
+    if not path.is_file():
+        raise SolverOptionError(f"option {name!r}: no such file {path}")
+    return path
+
+
+def _beliefs(name: str, value: Any) -> np.ndarray:
+    """Belief points (N, S): finite, non-negative, each summing to 1."""
+    try:
+        beliefs = np.array(value, dtype=float, ndmin=2)
+    except (TypeError, ValueError):
+        raise SolverOptionError(f"option {name!r}: expected an array of beliefs") from None
+    if beliefs.ndim != 2 or beliefs.shape[0] == 0:
+        raise SolverOptionError(
+            f"option {name!r}: expected an (N, S) array of beliefs, got shape {beliefs.shape}"
+        )
+    if not np.isfinite(beliefs).all() or (beliefs < 0).any():
+        raise SolverOptionError(f"option {name!r}: beliefs must be finite and non-negative")
+    bad = np.flatnonzero(np.abs(beliefs.sum(axis=1) - 1.0) > 1e-9)
+    if bad.size:
+        raise SolverOptionError(
+            f"option {name!r}: belief {int(bad[0])} sums to {beliefs[bad[0]].sum():.12g}, not 1"
+        )
+    beliefs.setflags(write=False)
+    return beliefs
+
+
+# option name -> (validator, how it goes on the command line)
+_OPTIONS: dict[str, Callable[[str, Any], Any]] = {
+    "discount": lambda n, v: _number(n, v, low=0.0, high=1.0),
+    "epsilon": lambda n, v: _number(n, v, low=0.0),
+    "stop_criteria": lambda n, v: _choice(n, v, STOP_CRITERIA),
+    "time_limit": lambda n, v: _number(n, v, low=0.0, strict_low=True),
+    "save_all": _flag,
+    "prune_epsilon": lambda n, v: _number(n, v, low=0.0),
+    "lp_epsilon": lambda n, v: _number(n, v, low=0.0),
+    "terminal_values": _terminal,
+    "fg_type": lambda n, v: _choice(n, v, FG_TYPES),
+    "fg_points": lambda n, v: _integer(n, v, 1),
+    "fg_beliefs": _beliefs,
+}
+OPTION_NAMES = tuple(_OPTIONS)
+
+
+def _format_number(value: float) -> str:
+    """A number as pomdp-solve's option parser reads it (integers without a point)."""
+    return str(int(value)) if float(value).is_integer() else repr(float(value))
+
+
+def format_beliefs(beliefs: np.ndarray) -> str:
+    """The `-fg_beliefs` file: one belief per line, |S| numbers separated by spaces."""
+    return "".join(" ".join(f"{v:.17g}" for v in row) + "\n" for row in beliefs)
+
+
+def parse_epochs(lines: Sequence[str]) -> list[EpochStat]:
+    """Per-epoch stats from pomdp-solve's stdout (the grid method splits an epoch's line)."""
+    parser = _EpochParser()
+    for line in lines:
+        parser.feed(line)
+    return parser.stats
+
+
+class _EpochParser:
+    """Incremental reader of `Epoch: N...` / `V vectors in T secs.` pairs."""
+
+    def __init__(self) -> None:
+        self.stats: list[EpochStat] = []
+        self._epoch: int | None = None
+
+    def feed(self, line: str) -> EpochStat | None:
+        """Read one stdout line; returns the epoch it completes, if any."""
+        found = None
+        for match in _EPOCH.finditer(line):
+            self._epoch = int(match.group(1))
+        start = line.rfind("...")  # the count follows the epoch header on the same line
+        vectors = _VECTORS.search(line, start + 3 if start >= 0 else 0)
+        if vectors and self._epoch is not None:
+            error = vectors.group(4)
+            found = EpochStat(
+                self._epoch,
+                int(vectors.group(1)),
+                float(vectors.group(2)),
+                _parse_error(error) if error is not None else None,
+            )
+            self.stats.append(found)
+            self._epoch = None
+        return found
+
+
+def _parse_error(text: str) -> float | None:
+    """The `err=` field: a number, `inf`, or None when unreadable."""
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+class PomdpSolve:
+    """pomdp-solve's options as a value; `.solve(model_or_path)` runs it.
+
+    `method`: incprune (default), enum, witness, twopass or grid; `horizon`: epochs to run
+    (None: until the stopping rule holds); `binary`: the pomdp-solve to run (see
+    `find_binary`); `cache`: a `SolutionCache`, a folder, True for the default cache, or
+    None. Options (pomdp-solve's names): discount, epsilon, stop_criteria, time_limit,
+    save_all, prune_epsilon, lp_epsilon, terminal_values (an .alpha path or AlphaVectors),
+    fg_type, fg_points, fg_beliefs (an (N, S) array seeding the grid; our extension).
+    """
+
+    def __init__(
+        self,
+        method: str = "incprune",
+        horizon: int | None = None,
+        binary: str | os.PathLike[str] | None = None,
+        cache: SolutionCache | str | os.PathLike[str] | bool | None = None,
+        **options: Any,
+    ) -> None:
+        self.method = _choice("method", method, METHODS)
+        self.horizon = None if horizon is None else _integer("horizon", horizon, 1)
+        self.binary = binary
+        unknown = sorted(set(options) - set(_OPTIONS))
+        if unknown:
+            raise SolverOptionError(
+                f"unknown pomdp-solve option {unknown[0]!r}; accepted: {', '.join(OPTION_NAMES)}"
+            )
+        self.options: dict[str, Any] = {
+            name: _OPTIONS[name](name, value)
+            for name, value in options.items()
+            if value is not None
+        }
+        self.cache = _resolve_cache(cache)
+
+    def __repr__(self) -> str:
+        """The options as given (beliefs by shape)."""
+        shown = {
+            k: (f"<{v.shape[0]} beliefs>" if k == "fg_beliefs" else v)
+            for k, v in self.options.items()
+        }
+        extra = "".join(f", {k}={v!r}" for k, v in shown.items())
+        return f"PomdpSolve(method={self.method!r}, horizon={self.horizon!r}{extra})"
+
+    def arguments(self) -> list[str]:
+        """The command line after the binary (files named as inside the run folder)."""
+        args = ["-pomdp", MODEL_NAME, "-o", PREFIX, "-method", self.method]
+        if self.horizon is not None:
+            args += ["-horizon", str(self.horizon)]
+        for name, value in self.options.items():
+            if name == "terminal_values":
+                args += ["-terminal_values", TERMINAL_NAME]
+            elif name == "fg_beliefs":
+                args += ["-fg_beliefs", BELIEFS_NAME]
+            elif isinstance(value, bool):
+                args += [f"-{name}", "true" if value else "false"]
+            elif isinstance(value, float):
+                args += [f"-{name}", _format_number(value)]
+            else:
+                args += [f"-{name}", str(value)]
+        return args
+
+    def solve(
+        self,
+        model: TabularPOMDP | str | os.PathLike[str],
+        progress: Callable[[EpochStat], None] | None = None,
+    ) -> Solution:
+        """Solve a TabularPOMDP or a `.POMDP` file; `progress` is called after each epoch."""
+        binary = find_binary(self.binary)
+        text, display, names = _model_input(model)
+        if "fg_beliefs" in self.options:
+            self._check_beliefs(binary, names["states"])
+        inputs = {MODEL_NAME: text}
+        inputs.update(self._extra_inputs())
+        key = None
+        if self.cache is not None:
+            key = self.cache.key(text, self._key_options(inputs), binary)
+            entry = self.cache.get(key)
+            if entry is not None:
+                return self._solution(entry.files, entry.meta, names, str(binary), cached=True)
+        files, meta = self._run(binary, inputs, display, progress)
+        solution = self._solution(files, meta, names, str(binary), cached=False)
+        if key is not None and self.cache is not None and not solution.time_limited:
+            self.cache.put(key, files, meta)
+        return solution
+
+    def _check_beliefs(self, binary: Path, states: list[str]) -> None:
+        """fg_beliefs needs our binary (the original lacks it) and |S| numbers per belief."""
+        beliefs = self.options["fg_beliefs"]
+        if beliefs.shape[1] != len(states):
+            raise SolverOptionError(
+                f"option 'fg_beliefs': beliefs have {beliefs.shape[1]} "
+                f"entries, the model has {len(states)} states"
+            )
+        if not _HAS_FG_BELIEFS.search(binary_help(binary)):
+            raise SolverOptionError(
+                f"option 'fg_beliefs' is an atepomdp extension that {binary} does not have "
+                "(the original pomdp-solve ignores it silently); use the vendored solver"
+            )
+
+    def _extra_inputs(self) -> dict[str, str]:
+        """The auxiliary input files of the options, by their run-folder names."""
+        extra: dict[str, str] = {}
+        terminal = self.options.get("terminal_values")
+        if isinstance(terminal, AlphaVectors):
+            extra[TERMINAL_NAME] = format_alpha(terminal)
+        elif terminal is not None:
+            extra[TERMINAL_NAME] = Path(terminal).read_text()
+        if "fg_beliefs" in self.options:
+            extra[BELIEFS_NAME] = format_beliefs(self.options["fg_beliefs"])
+        return extra
+
+    def _key_options(self, inputs: Mapping[str, str]) -> dict[str, Any]:
+        """The cache key's view of the options: values as run, input files by content hash."""
+        key: dict[str, Any] = {"method": self.method, "horizon": self.horizon}
+        for name, value in self.options.items():
+            if name == "terminal_values":
+                value = _sha256(inputs[TERMINAL_NAME])
+            elif name == "fg_beliefs":
+                value = _sha256(inputs[BELIEFS_NAME])
+            key[name] = value
+        return key
+
+    def _run(
+        self,
+        binary: Path,
+        inputs: Mapping[str, str],
+        display: str,
+        progress: Callable[[EpochStat], None] | None,
+    ) -> tuple[dict[str, str], dict]:
+        """Run the binary in a temporary folder; the output files' text and the run's facts."""
+        args = self.arguments()
+        with tempfile.TemporaryDirectory(prefix="atepomdp-solve-") as folder:
+            work = Path(folder)
+            for name, content in inputs.items():
+                (work / name).write_text(content)
+            run = _Run(binary, args, work, progress, self.options.get("time_limit"))
+            run.wait()
+            stdout, stderr = "".join(run.lines), run.stderr()
+            facts = {
+                "stdout": stdout,
+                "stderr": stderr,
+                "wall_time": run.wall_time,
+                "returncode": run.returncode,
+                "interrupted": run.interrupted,
+            }
+            if run.killed:
+                raise SolverError(
+                    f"pomdp-solve did not stop within {run.deadline:.0f} s of its "
+                    f"{self.options['time_limit']} s time limit and was killed",
+                    returncode=run.returncode,
+                    stdout=stdout,
+                    stderr=stderr,
+                )
+            alpha_path = work / f"{PREFIX}.alpha"
+            if run.returncode != 0 or not alpha_path.is_file():
+                raise SolverError(
+                    _failure_message(run.returncode, stdout, stderr, display, alpha_path.is_file()),
+                    returncode=run.returncode,
+                    stdout=stdout,
+                    stderr=stderr,
+                )
+            files = {"alpha": alpha_path.read_text()}
+            pg_path = work / f"{PREFIX}.pg"
+            if pg_path.is_file():
+                files["pg"] = pg_path.read_text()
+            if self.options.get("save_all"):
+                for path in sorted(work.glob(f"{PREFIX}.alpha*"), key=lambda p: p.name):
+                    suffix = path.name[len(f"{PREFIX}.alpha") :]
+                    if suffix.isdigit():
+                        files[f"alpha{suffix}"] = path.read_text()
+            return files, facts
+
+    def _solution(
+        self,
+        files: Mapping[str, str],
+        facts: Mapping[str, Any],
+        names: Mapping[str, list[str]],
+        binary: str,
+        cached: bool,
+    ) -> Solution:
+        """Build a Solution from the solver's output files and the run's facts."""
+        with tempfile.TemporaryDirectory(prefix="atepomdp-read-") as folder:
+            work = Path(folder)
+            parsed: dict[str, Any] = {}
+            for name, text in files.items():
+                (work / f"{PREFIX}.{name}").write_text(text)
+                reader = read_pg if name == "pg" else read_alpha
+                parsed[name] = reader(work / f"{PREFIX}.{name}")
+        alpha: AlphaVectors = parsed["alpha"]
+        if alpha.n_states != len(names["states"]):
+            raise SolverError(
+                f"pomdp-solve wrote vectors of {alpha.n_states} values for a "
+                f"model of {len(names['states'])} states"
+            )
+        policy = AlphaVectorPolicy.from_alpha(alpha, names["actions"])
+        graph = None
+        pg: PolicyGraphFile | None = parsed.get("pg")
+        if pg is not None:
+            graph = PolicyGraph(pg, alpha, names["actions"], names["observations"])
+        stdout = str(facts["stdout"])
+        lines = stdout.splitlines()
+        epochs = parse_epochs(lines)
+        time_limited = bool(facts.get("interrupted")) or any(
+            _TIME_LIMIT.search(line) for line in lines
+        )
+        last = epochs[-1].epoch if epochs else 0
+        converged = not time_limited and (
+            any(_CONVERGED.search(line) for line in lines)
+            or self.horizon is None
+            or last < self.horizon
+        )
+        per_epoch = sorted(
+            int(k[len("alpha") :])
+            for k in parsed
+            if k.startswith("alpha") and k[len("alpha") :].isdigit()
+        )
+        history = [parsed[f"alpha{epoch}"] for epoch in per_epoch]
+        options = {
+            "method": self.method,
+            "horizon": self.horizon,
+            **{
+                k: (
+                    v.tolist()
+                    if isinstance(v, np.ndarray)
+                    else str(v)
+                    if isinstance(v, Path)
+                    else v
+                )
+                for k, v in self.options.items()
+            },
+        }
+        return Solution(
+            policy=policy,
+            graph=graph,
+            epochs=epochs,
+            stdout=stdout,
+            stderr=str(facts["stderr"]),
+            wall_time=float(facts["wall_time"]),
+            converged=converged,
+            time_limited=time_limited,
+            options=options,
+            binary=binary,
+            files={k: files[k] for k in ("alpha", "pg") if k in files},
+            epoch_alphas=history,
+            cached=cached,
+        )
+
+
+class _Run:
+    """One pomdp-solve process: stdout read line by line (for progress), stderr to a file,
+    and the deadline of a time-limited run enforced with SIGINT, then SIGKILL."""
+
+    def __init__(
+        self,
+        binary: Path,
+        args: list[str],
+        work: Path,
+        progress: Callable[[EpochStat], None] | None,
+        time_limit: float | None,
+    ) -> None:
+        self.lines: list[str] = []
+        self.returncode: int | None = None
+        self.interrupted = False
+        self.killed = False
+        self.deadline = time_limit * (1 + GRACE_FACTOR) + GRACE_SECONDS if time_limit else None
+        self._progress = progress
+        self._parser = _EpochParser()
+        self._stderr_path = work / ".stderr"
+        self._callback_error: BaseException | None = None
+        self._start = time.perf_counter()
+        with open(self._stderr_path, "w") as err:
+            try:
+                self._proc = subprocess.Popen(
+                    [str(binary), *args],
+                    cwd=work,
+                    stdin=subprocess.DEVNULL,
+                    stdout=subprocess.PIPE,
+                    stderr=err,
+                    text=True,
+                    errors="replace",
+                    bufsize=1,
+                )
+            except OSError as exc:
+                raise SolverError(f"could not run {binary}: {exc}") from None
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+        self.wall_time = 0.0
+
+    def _read(self) -> None:
+        """Collect stdout lines and report each finished epoch."""
+        assert self._proc.stdout is not None
+        for line in self._proc.stdout:
+            self.lines.append(line)
+            stat = self._parser.feed(line)
+            if stat is not None and self._progress is not None and not self._callback_error:
+                try:
+                    self._progress(stat)
+                except BaseException as exc:  # re-raised in the caller's thread
+                    self._callback_error = exc
+
+    def wait(self) -> None:
+        """Wait for the process, enforcing the deadline; Ctrl-C stops the child too."""
+        try:
+            if self.deadline is None:
+                self._proc.wait()
+            else:
+                try:
+                    self._proc.wait(timeout=self.deadline)
+                except subprocess.TimeoutExpired:
+                    self.interrupted = True
+                    self._proc.send_signal(signal.SIGINT)
+                    try:
+                        self._proc.wait(timeout=GRACE_SECONDS)
+                    except subprocess.TimeoutExpired:
+                        self.killed = True
+                        self._proc.kill()
+                        self._proc.wait()
+        except BaseException:
+            self._proc.kill()
+            self._proc.wait()
+            raise
+        finally:
+            self._reader.join()
+            self.wall_time = time.perf_counter() - self._start
+        self.returncode = self._proc.returncode
+        if self._callback_error is not None:
+            raise self._callback_error
+
+    def stderr(self) -> str:
+        """What the process wrote on stderr."""
+        return self._stderr_path.read_text(errors="replace")
+
+
+def _failure_message(
+    returncode: int | None, stdout: str, stderr: str, display: str, wrote_alpha: bool
+) -> str:
+    """One message from a failed run: the solver's own error lines, with our file name."""
+    said = [line.strip() for line in stderr.splitlines() if line.strip()]
+    said += [
+        line.strip()
+        for line in stdout.splitlines()
+        if re.search(r"error|abort|cannot|could not|invalid", line, re.IGNORECASE)
+    ]
+    if not said:
+        said = [line.strip() for line in stdout.splitlines() if line.strip()][-3:]
+    text = "\n".join(dict.fromkeys(said)).replace(MODEL_NAME, display)
+    if returncode is not None and returncode < 0:
+        what = f"pomdp-solve was killed by signal {-returncode}"
+    elif returncode:
+        what = f"pomdp-solve failed (exit {returncode})"
+    else:
+        what = (
+            "pomdp-solve exited 0 but wrote no .alpha" if not wrote_alpha else "pomdp-solve failed"
+        )
+    return f"{what}: {text}" if text else what
+
+
+def _model_input(model: Any) -> tuple[str, str, dict[str, list[str]]]:
+    """The `.POMDP` text to solve, the name to show in messages, and the model's names."""
+    from atepomdp import pomdpfile  # imported here: the bridge also loads without it
+
+    if isinstance(model, (str, os.PathLike)):
+        path = Path(model)
+        if not path.is_file():
+            raise SolverError(f"{path}: no such .POMDP file")
+        tabular = pomdpfile.read_pomdp(path)
+        text = path.read_text()
+        display = str(path)
+    else:
+        tabular = model
+        tabular.validate()
+        with tempfile.TemporaryDirectory(prefix="atepomdp-model-") as folder:
+            target = Path(folder) / MODEL_NAME
+            pomdpfile.write_pomdp(tabular, target)
+            text = target.read_text()
+        display = "<model>"
+    names = {
+        "states": list(tabular.states),
+        "actions": list(tabular.actions),
+        "observations": list(tabular.observations),
+    }
+    return text, display, names
+
+
+def _sha256(text: str) -> str:
+    """The hex sha256 of a text (its UTF-8 bytes)."""
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _resolve_cache(cache: Any) -> SolutionCache | None:
+    """The cache argument as a SolutionCache (True: the default folder) or None."""
+    if cache is None or cache is False:
+        return None
+    from atepomdp.solver.cache import SolutionCache
+
+    if isinstance(cache, SolutionCache):
+        return cache
+    if cache is True:
+        return SolutionCache()
+    return SolutionCache(cache)

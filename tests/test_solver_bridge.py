@@ -1,0 +1,412 @@
+"""The Python bridge to pomdp-solve.
+
+Two halves. The plumbing (command line, run folder, failures, the original's quirks, the
+deadline) runs against small fake solvers written here, which behave like the original
+pomdp-solve in the ways the bridge must survive: options it ignores, exit 0 without output,
+SIGINT finishing an epoch. The results run the vendored binary on the reference problems and
+compare with the original's `.alpha` files (independent truth), at the simplex corners and
+1000 seeded beliefs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from atepomdp.errors import LocatedError
+from atepomdp.examples import tiger
+from atepomdp.solver import pomdpsolve
+from atepomdp.solver.files import AlphaVectors, read_alpha
+from atepomdp.solver.pomdpsolve import (
+    EpochStat,
+    PomdpSolve,
+    SolverError,
+    SolverOptionError,
+    find_binary,
+    parse_epochs,
+)
+
+FAKE = """#!{python}
+import json, os, shutil, signal, sys, time
+args = sys.argv[1:]
+if os.environ.get("FAKE_LOG"):
+    with open(os.environ["FAKE_LOG"], "a") as log:
+        inputs = {{n: open(n).read() for n in sorted(os.listdir("."))
+                  if os.path.isfile(n) and not n.startswith(".") and "-h" not in args}}
+        log.write(json.dumps({{"args": args, "cwd": os.getcwd(), "inputs": inputs}}) + "\\n")
+if "-h" in args:
+    print(os.environ.get("FAKE_HELP", "Usage: pomdp-solve -pomdp FILE -o PREFIX -method M"))
+    sys.exit(1)
+opts = dict(zip(args[::2], args[1::2]))
+def write():
+    shutil.copy(os.environ["FAKE_ALPHA"], opts["-o"] + ".alpha")
+    shutil.copy(os.environ["FAKE_PG"], opts["-o"] + ".pg")
+mode = os.environ.get("FAKE_MODE", "ok")
+if mode == "ok":
+    print(" //****************\\\\\\\\\\ntime_limit = 0", flush=True)
+    print("Epoch: 1...3 vectors in 0.00 secs. (0.00 total) (err=inf)", flush=True)
+    print("Epoch: 2...Belief: [0.5 0.5]\\nAlphas:\\na=0 : [-1 -1]", flush=True)
+    print("9 vectors in 0.25 secs. (0.25 total) (err=1.50e-01)", flush=True)
+    write()
+elif mode == "silent-failure":
+    print("(Parser<yyparse>) ERROR:   line 5: Syntax error.")
+elif mode == "fail":
+    sys.stderr.write("m.POMDP:3:7: unknown state 'foo'\\n")
+    sys.exit(2)
+elif mode == "sigint":
+    def finish(*_):
+        write()
+        sys.exit(0)
+    signal.signal(signal.SIGINT, finish)
+    print("Epoch: 1...3 vectors in 0.00 secs.", flush=True)
+    time.sleep(60)
+elif mode == "hang":
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    time.sleep(60)
+"""
+
+
+@pytest.fixture
+def fake(tmp_path: Path, reference_dir: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A fake pomdp-solve that logs its calls and answers with the original's tiger files."""
+    binary = tmp_path / "fake-pomdp-solve"
+    binary.write_text(FAKE.format(python=sys.executable))
+    binary.chmod(0o755)
+    out = reference_dir / "out" / "tiger.aaai"
+    monkeypatch.setenv("FAKE_ALPHA", str(out / "incprune.alpha"))
+    monkeypatch.setenv("FAKE_PG", str(out / "incprune.pg"))
+    monkeypatch.setenv("FAKE_LOG", str(tmp_path / "calls.jsonl"))
+    monkeypatch.delenv("FAKE_MODE", raising=False)
+    return binary
+
+
+def calls(fake: Path) -> list[dict]:
+    """What the fake solver saw, one record per run."""
+    log = fake.parent / "calls.jsonl"
+    return [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
+
+
+def tiger_file(reference_dir: Path) -> Path:
+    """The reference tiger.aaai problem."""
+    return reference_dir / "problems" / "tiger.aaai.POMDP"
+
+
+# ---------------------------------------------------------------- plumbing (fake solvers)
+
+
+def test_command_line_run_folder_and_result(
+    fake: Path, reference_dir: Path, tmp_path: Path
+) -> None:
+    before = sorted(os.listdir(Path.cwd()))
+    seen: list[EpochStat] = []
+    solver = PomdpSolve(
+        "incprune",
+        horizon=5,
+        binary=fake,
+        discount=0.95,
+        epsilon=1e-6,
+        stop_criteria="exact",
+        save_all=False,
+        fg_points=50,
+    )
+    solution = solver.solve(tiger_file(reference_dir), progress=seen.append)
+    (call,) = calls(fake)
+    assert call["args"] == [
+        "-pomdp",
+        "m.POMDP",
+        "-o",
+        "out",
+        "-method",
+        "incprune",
+        "-horizon",
+        "5",
+        "-discount",
+        "0.95",
+        "-epsilon",
+        "1e-06",
+        "-stop_criteria",
+        "exact",
+        "-save_all",
+        "false",
+        "-fg_points",
+        "50",
+    ]
+    assert call["inputs"]["m.POMDP"] == tiger_file(reference_dir).read_text()
+    assert not Path(call["cwd"]).exists()  # the run folder is gone
+    assert sorted(os.listdir(Path.cwd())) == before  # nothing left where we stand
+    # the grid method's split epoch line is still one epoch
+    assert solution.epochs == [EpochStat(1, 3, 0.0, float("inf")), EpochStat(2, 9, 0.25, 0.15)]
+    assert seen == solution.epochs
+    assert len(solution.policy) == 9
+    assert solution.policy.action_names == ["listen", "open-left", "open-right"]
+    assert solution.graph is not None and len(solution.graph) == 9
+    assert solution.graph.observation_names == ["tiger-left", "tiger-right"]
+    assert solution.converged and not solution.time_limited
+    assert solution.wall_time > 0
+    assert solution.options["discount"] == 0.95 and solution.options["horizon"] == 5
+    out = reference_dir / "out" / "tiger.aaai"
+    written = solution.write(tmp_path / "copy")
+    assert [p.name for p in written] == ["copy.alpha", "copy.pg"]
+    assert (tmp_path / "copy.alpha").read_text() == (out / "incprune.alpha").read_text()
+    assert (tmp_path / "copy.pg").read_text() == (out / "incprune.pg").read_text()
+
+
+def test_tabular_model_is_written_for_the_solver(fake: Path) -> None:
+    solution = PomdpSolve(binary=fake).solve(tiger())
+    (call,) = calls(fake)
+    text = call["inputs"]["m.POMDP"]
+    assert "discount: 0.75" in text and "listen" in text
+    assert solution.policy.n_states == 2
+
+
+def test_original_exit_zero_without_output_is_an_error(
+    fake: Path, reference_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("FAKE_MODE", "silent-failure")
+    with pytest.raises(SolverError, match=r"wrote no \.alpha.*line 5: Syntax error") as caught:
+        PomdpSolve(binary=fake).solve(tiger_file(reference_dir))
+    assert caught.value.returncode == 0
+
+
+def test_failure_carries_the_solvers_message_with_our_file_name(
+    fake: Path, reference_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("FAKE_MODE", "fail")
+    path = tiger_file(reference_dir)
+    with pytest.raises(SolverError, match=r"exit 2") as caught:
+        PomdpSolve(binary=fake).solve(path)
+    assert f"{path}:3:7: unknown state 'foo'" in str(caught.value)
+    assert caught.value.returncode == 2
+    assert "unknown state" in caught.value.stderr
+
+
+def test_time_limit_deadline_interrupts_a_solver_that_ignores_it(
+    fake: Path, reference_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("FAKE_MODE", "sigint")
+    monkeypatch.setattr(pomdpsolve, "GRACE_FACTOR", 0.0)
+    monkeypatch.setattr(pomdpsolve, "GRACE_SECONDS", 1.0)
+    solution = PomdpSolve(binary=fake, time_limit=0.5).solve(tiger_file(reference_dir))
+    assert solution.time_limited and not solution.converged
+    assert len(solution.policy) == 9
+    assert calls(fake)[0]["args"][-2:] == ["-time_limit", "0.5"]
+
+
+def test_a_solver_that_will_not_stop_is_killed(
+    fake: Path, reference_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("FAKE_MODE", "hang")
+    monkeypatch.setattr(pomdpsolve, "GRACE_FACTOR", 0.0)
+    monkeypatch.setattr(pomdpsolve, "GRACE_SECONDS", 0.5)
+    with pytest.raises(SolverError, match="killed"):
+        PomdpSolve(binary=fake, time_limit=0.5).solve(tiger_file(reference_dir))
+
+
+def test_fg_beliefs_written_and_passed_when_the_binary_has_it(
+    fake: Path, reference_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("FAKE_HELP", "-fg_beliefs FILE   seed the grid with these beliefs")
+    pomdpsolve._HELP_CACHE.clear()
+    beliefs = np.array([[0.5, 0.5], [0.25, 0.75]])
+    PomdpSolve("grid", binary=fake, fg_type="search", fg_beliefs=beliefs).solve(
+        tiger_file(reference_dir)
+    )
+    (run,) = [c for c in calls(fake) if "-h" not in c["args"]]
+    assert run["args"][-4:] == ["-fg_type", "search", "-fg_beliefs", "b.belief"]
+    rows = [[float(x) for x in line.split()] for line in run["inputs"]["b.belief"].splitlines()]
+    np.testing.assert_array_equal(rows, beliefs)
+
+
+def test_fg_beliefs_refused_for_the_original(fake: Path, reference_dir: Path) -> None:
+    pomdpsolve._HELP_CACHE.clear()
+    with pytest.raises(SolverOptionError, match="extension"):
+        PomdpSolve("grid", binary=fake, fg_beliefs=[[0.5, 0.5]]).solve(tiger_file(reference_dir))
+    assert all("-h" in c["args"] for c in calls(fake))  # never ran a solve
+
+
+def test_fg_beliefs_of_the_wrong_size(fake: Path, reference_dir: Path) -> None:
+    with pytest.raises(SolverOptionError, match="3 entries, the model has 2 states"):
+        PomdpSolve("grid", binary=fake, fg_beliefs=[[0.2, 0.3, 0.5]]).solve(
+            tiger_file(reference_dir)
+        )
+
+
+def test_terminal_values_are_copied_into_the_run(fake: Path, reference_dir: Path) -> None:
+    terminal = reference_dir / "problems" / "ejs1.initial.alpha"
+    PomdpSolve(binary=fake, terminal_values=terminal).solve(tiger_file(reference_dir))
+    PomdpSolve(binary=fake, terminal_values=read_alpha(terminal)).solve(tiger_file(reference_dir))
+    first, second = calls(fake)
+    assert first["inputs"]["t.alpha"] == terminal.read_text()
+    assert read_alpha_text(second["inputs"]["t.alpha"], terminal)
+
+
+def read_alpha_text(text: str, reference: Path) -> bool:
+    """Whether an .alpha text holds the same vectors as a reference file."""
+    values = [float(x) for x in text.split()]
+    expected = read_alpha(reference)
+    flat = np.concatenate(
+        [[a, *v] for a, v in zip(expected.actions, expected.vectors, strict=True)]
+    )
+    return np.allclose(values, flat)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"method": "simplex"}, "'method': 'simplex' is not one of incprune"),
+        ({"horizon": 0}, "'horizon': must be >= 1"),
+        ({"horizon": 2.5}, "'horizon': expected an integer"),
+        ({"discount": 1.5}, "'discount': must be <= 1"),
+        ({"epsilon": -1}, "'epsilon': must be >= 0"),
+        ({"stop_criteria": "never"}, "not one of exact, weak, bellman"),
+        ({"time_limit": 0}, "'time_limit': must be > 0"),
+        ({"save_all": "yes"}, "expected True or False"),
+        ({"fg_type": "cube"}, "not one of simplex, pairwise, search, initial"),
+        ({"fg_points": 0}, "'fg_points': must be >= 1"),
+        ({"fg_beliefs": [[0.5, 0.6]]}, "sums to 1.1"),
+        ({"fg_beliefs": [[-0.5, 1.5]]}, "non-negative"),
+        ({"terminal_values": "/nonexistent.alpha"}, "no such file"),
+        ({"max_vectors": 3}, "unknown pomdp-solve option 'max_vectors'"),
+    ],
+)
+def test_bad_options_are_named(kwargs: dict, message: str) -> None:
+    with pytest.raises(SolverOptionError, match=message):
+        PomdpSolve(**kwargs)
+
+
+def test_binary_selection(fake: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("ATEPOMDP_POMDP_SOLVE", str(fake))
+    assert find_binary() == fake.resolve()
+    assert find_binary(fake) == fake.resolve()
+    monkeypatch.setenv("ATEPOMDP_POMDP_SOLVE", str(tmp_path / "nope"))
+    with pytest.raises(SolverError, match=r"ATEPOMDP_POMDP_SOLVE .*nope does not exist"):
+        find_binary()
+    with pytest.raises(SolverError, match=r"the given binary .*missing does not exist"):
+        find_binary(tmp_path / "missing")
+    monkeypatch.delenv("ATEPOMDP_POMDP_SOLVE")
+    monkeypatch.setattr(pomdpsolve, "VENDORED_BINARY", tmp_path / "build" / "pomdp-solve")
+    with pytest.raises(SolverError, match="make solver"):
+        find_binary()
+
+
+def test_missing_model_file(fake: Path, tmp_path: Path) -> None:
+    with pytest.raises(SolverError, match=r"no such \.POMDP file"):
+        PomdpSolve(binary=fake).solve(tmp_path / "absent.POMDP")
+
+
+def test_parse_epochs_of_the_originals_stdout(reference_dir: Path) -> None:
+    lines = (reference_dir / "out" / "tiger.aaai" / "incprune_h10.stdout").read_text()
+    epochs = parse_epochs(lines.splitlines())
+    assert [e.epoch for e in epochs] == list(range(1, 11))
+    assert [e.vectors for e in epochs] == [3, 5, 9, 9, 15, 17, 21, 23, 29, 29]
+    grid = (reference_dir / "out" / "tiger.aaai" / "grid.stdout").read_text()
+    epochs = parse_epochs(grid.splitlines())
+    assert len(epochs) == 80 and epochs[-1].vectors == 5
+    assert epochs[-1].error == pytest.approx(1.46e-10)
+
+
+# ---------------------------------------------------------------- results (vendored binary)
+
+
+def corners_and_samples(n_states: int, seed: int = 20261212) -> np.ndarray:
+    """The simplex corners and 1000 seeded beliefs (half dense, half on random supports)."""
+    rng = np.random.default_rng(seed)
+    dense = rng.dirichlet(np.ones(n_states), size=500)
+    sparse = rng.dirichlet(np.ones(n_states), size=500) * (rng.random((500, n_states)) < 0.4)
+    sparse[sparse.sum(axis=1) == 0, 0] = 1.0
+    sparse /= sparse.sum(axis=1, keepdims=True)
+    return np.vstack([np.eye(n_states), dense, sparse])
+
+
+def assert_same_value_function(ours: AlphaVectors, theirs: AlphaVectors) -> None:
+    """max |V_ours - V_orig| <= 1e-6 max(1, |V|) over corners and 1000 beliefs."""
+    beliefs = corners_and_samples(theirs.n_states)
+    v_ours, v_orig = ours.values(beliefs), theirs.values(beliefs)
+    scale = np.maximum(1.0, np.abs(v_orig))
+    assert np.max(np.abs(v_ours - v_orig) / scale) <= 1e-6
+
+
+@pytest.mark.parametrize(
+    ("problem", "tag", "kwargs"),
+    [
+        ("tiger.aaai", "incprune", {}),
+        ("tiger.aaai", "incprune_h10", {"horizon": 10}),
+        ("tiger.aaai", "enum", {"method": "enum"}),
+        ("1d", "incprune", {}),
+        ("ejs2", "incprune_h10", {"horizon": 10}),
+        ("4x3.95", "incprune_h5", {"horizon": 5}),
+    ],
+)
+def test_vendored_solver_matches_the_original(
+    solver_binary: Path, reference_dir: Path, problem: str, tag: str, kwargs: dict
+) -> None:
+    solution = PomdpSolve(binary=solver_binary, **kwargs).solve(
+        reference_dir / "problems" / f"{problem}.POMDP"
+    )
+    expected = read_alpha(reference_dir / "out" / problem / f"{tag}.alpha")
+    assert len(solution.policy) == len(expected.actions)
+    assert_same_value_function(solution.alpha, expected)
+    assert solution.epochs, "no per-epoch progress parsed from the solver's stdout"
+    assert solution.epochs[-1].vectors == len(expected.actions)
+    if "horizon" in kwargs:
+        assert solution.epochs[-1].epoch <= kwargs["horizon"]
+
+
+def test_vendored_solver_on_a_tabular_model(solver_binary: Path, reference_dir: Path) -> None:
+    solution = PomdpSolve(horizon=10, binary=solver_binary).solve(tiger())
+    assert_same_value_function(
+        solution.alpha, read_alpha(reference_dir / "out" / "tiger.aaai" / "incprune_h10.alpha")
+    )
+
+
+def test_vendored_solver_save_all_and_terminal_values(
+    solver_binary: Path, reference_dir: Path
+) -> None:
+    out = reference_dir / "out"
+    solution = PomdpSolve(horizon=3, save_all=True, binary=solver_binary).solve(
+        reference_dir / "problems" / "tiger.aaai.POMDP"
+    )
+    assert len(solution.epoch_alphas) == 3
+    for k, alpha in enumerate(solution.epoch_alphas, start=1):
+        assert_same_value_function(
+            alpha, read_alpha(out / "tiger.aaai" / f"incprune_h3_saveall.alpha{k}")
+        )
+    terminal = PomdpSolve(
+        horizon=5,
+        binary=solver_binary,
+        terminal_values=reference_dir / "problems" / "ejs1.initial.alpha",
+    )
+    solved = terminal.solve(reference_dir / "problems" / "ejs1.POMDP")
+    assert_same_value_function(solved.alpha, read_alpha(out / "ejs1" / "incprune_term_h5.alpha"))
+
+
+def test_malformed_file_is_a_located_error(fake: Path, tmp_path: Path) -> None:
+    bad = tmp_path / "bad.POMDP"
+    bad.write_text(
+        "discount: 0.9\nvalues: reward\nstates: 2\nactions: 1\nobservations: 1\nT: 0 : 0 : 7 1.0\n"
+    )
+    # the file is read before any solver runs: a located error naming the user's file
+    with pytest.raises(LocatedError) as caught:
+        PomdpSolve(binary=fake).solve(bad)
+    assert (caught.value.file, caught.value.line) == (str(bad), 6)
+    assert calls(fake) == []
+
+
+def test_vendored_grid_seeded_with_beliefs_is_exact_there(
+    solver_binary: Path, reference_dir: Path
+) -> None:
+    # with a horizon, a grid of every belief reachable from the seeds backs up exactly
+    seeds = np.array([[0.5, 0.5], [0.85, 0.15]])
+    problem = reference_dir / "problems" / "tiger.aaai.POMDP"
+    grid = PomdpSolve(
+        "grid", horizon=6, binary=solver_binary, fg_type="search", fg_beliefs=seeds
+    ).solve(problem)
+    exact = PomdpSolve(horizon=6, binary=solver_binary).solve(problem)
+    np.testing.assert_allclose(
+        grid.policy.value(seeds), exact.policy.value(seeds), rtol=0, atol=1e-9
+    )
