@@ -1,0 +1,92 @@
+"""The whole of chapter 4 in one call: prepare the policies, run the grid, run the sweep.
+
+The stages run in a fixed order: every policy the robots need is solved through the
+solver cache first (so parallel simulation workers only read the cache), then the
+main experiment at c = 1, then the robot teams at every other cost of the sweep.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from atepomdp.experiment.grid import ATE_TEAMS, Configuration, experiment_grid
+from atepomdp.experiment.runner import Simulator, run_configurations, store_folder
+from atepomdp.experiment.simulate import simulate_configuration
+from atepomdp.experiment.solving import SolvedModels, prepare_policies
+from atepomdp.experiment.sweep import sweep_grid
+
+Progress = Callable[[str, int], Callable[[Configuration, bool], None]]
+"""progress(stage, total) -> on_done(config, cached), called once per stage."""
+
+Preparer = Callable[[Sequence[Configuration], Path], SolvedModels]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What to reproduce: layouts, episodes, seed, costs, parallelism, where to store."""
+
+    out: Path
+    layouts: tuple[str, ...]
+    episodes: int = 20
+    seed: int = 0
+    jobs: int = 1
+    costs: tuple[int, ...] = tuple(range(11))
+    base_cost: int = 1
+
+
+@dataclass
+class Reproduction:
+    """The numbers a report is written from, and how long each stage took."""
+
+    results: pd.DataFrame
+    sweep_results: pd.DataFrame
+    solved: SolvedModels
+    seconds: dict[str, float] = field(default_factory=dict)
+
+
+def configurations(plan: Plan) -> tuple[list[Configuration], list[Configuration]]:
+    """The main grid at the base cost, and the sweep's extra configurations."""
+    base = experiment_grid(plan.layouts, collision_cost=plan.base_cost)
+    return base, sweep_grid(base, plan.costs)
+
+
+def run_reproduction(
+    plan: Plan,
+    *,
+    simulate: Simulator = simulate_configuration,
+    prepare: Preparer = prepare_policies,
+    progress: Progress | None = None,
+) -> Reproduction:
+    """Run every stage of the plan (resuming from the store) and return its numbers."""
+    base, sweep = configurations(plan)
+    store = store_folder(Path(plan.out) / "runs", plan.episodes, plan.seed)
+    seconds: dict[str, float] = {}
+
+    started = time.perf_counter()
+    ate = [c for c in base if c.team in ATE_TEAMS]
+    solved = prepare(ate, Path(plan.out) / "models")
+    seconds["solve"] = time.perf_counter() - started
+
+    def stage(name: str, configs: list[Configuration]) -> pd.DataFrame:
+        began = time.perf_counter()
+        on_done = progress(name, len(configs)) if progress is not None else None
+        frame = run_configurations(
+            configs,
+            episodes=plan.episodes,
+            seed=plan.seed,
+            store=store,
+            jobs=plan.jobs,
+            simulate=simulate,
+            on_done=on_done,
+        )
+        seconds[name] = time.perf_counter() - began
+        return frame
+
+    results = stage("experiments", base)
+    sweep_results = stage("cost sweep", sweep)
+    return Reproduction(results, sweep_results, solved, seconds)
