@@ -1,0 +1,129 @@
+"""Write the results folder: tables, figures, layout pictures, model files and report.md.
+
+Every file goes through a temporary name and a rename, so an interrupted run leaves
+no half-written output. Files written from the same numbers have the same bytes.
+"""
+
+from __future__ import annotations
+
+import io
+import shutil
+from pathlib import Path
+
+import pandas as pd
+
+from atepomdp.experiment.sweep import equation_lines, simulated_curves
+from atepomdp.report.document import DISSERTATION_TABLES, ReportInputs, relative, report_markdown
+from atepomdp.report.figures import COST_FIGURES, TOTAL_TIME_FIGURES, cost_figure, total_time_figure
+from atepomdp.report.pictures import layout_picture
+from atepomdp.report.tables import results_table, to_csv, to_latex, to_markdown
+from atepomdp.solver.files import write_atomic
+
+
+def frame_csv(frame: pd.DataFrame) -> str:
+    """A frame as CSV text with fixed float formatting (stable bytes)."""
+    buffer = io.StringIO()
+    frame.to_csv(buffer, index=False, lineterminator="\n", float_format="%.6g")
+    return buffer.getvalue()
+
+
+def copy_atomic(source: Path, target: Path) -> None:
+    """Copy a file through a temporary name in the target's folder."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    temporary = target.with_name(f".{target.name}.tmp")
+    shutil.copyfile(source, temporary)
+    temporary.replace(target)
+
+
+def write_tables(out: Path, results: pd.DataFrame) -> dict[tuple[str, str], dict[str, str]]:
+    """Per layout and order the table as CSV, Markdown and LaTeX; returns their paths."""
+    written: dict[tuple[str, str], dict[str, str]] = {}
+    pairs = list(dict.fromkeys(zip(results["layout"], results["order"], strict=True)))
+    for layout, order in pairs:
+        table = results_table(results, layout, order)
+        number = DISSERTATION_TABLES.get((layout, order), "")
+        title = f"{layout} gridworld, {order} order (cf. table {number})"
+        stem = out / "tables" / f"{layout}-{order}"
+        stem.parent.mkdir(parents=True, exist_ok=True)
+        files = {
+            "csv": (stem.with_suffix(".csv"), to_csv(table)),
+            "md": (stem.with_suffix(".md"), to_markdown(table, title)),
+            "tex": (stem.with_suffix(".tex"), to_latex(table, title, f"tab:{layout}-{order}")),
+        }
+        for path, text in files.values():
+            write_atomic(path, text)
+        written[(layout, order)] = {k: relative(p, out) for k, (p, _) in files.items()}
+    return written
+
+
+def write_report(
+    out: Path,
+    results: pd.DataFrame,
+    sweep_results: pd.DataFrame,
+    *,
+    episodes: int,
+    seed: int,
+    costs: list[int],
+    solver: pd.DataFrame,
+    model_files: list[Path],
+    notes: list[str] | None = None,
+) -> Path:
+    """Write every output of `make reproduce` into `out`; returns report.md's path."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomic(out / "episodes.csv", frame_csv(results))
+    curves = simulated_curves(results, sweep_results, costs)
+    lines = equation_lines(results, costs)
+    sweep = curves.merge(
+        lines.rename(columns={"total_time": "eq41_total_time", "collisions": "eq41_slope"}),
+        on=["layout", "order", "team", "belief", "collision_cost"],
+        how="left",
+    )
+    write_atomic(out / "sweep.csv", frame_csv(sweep))
+    write_atomic(out / "solver.csv", frame_csv(solver))
+    inputs = ReportInputs(
+        results=results,
+        episodes=episodes,
+        seed=seed,
+        costs=costs,
+        solver=solver,
+        notes=list(notes or []),
+    )
+    inputs.tables = write_tables(out, results)
+    for layout in dict.fromkeys(results["layout"]):
+        path = total_time_figure(
+            results,
+            layout,
+            out / "figures" / f"fig{TOTAL_TIME_FIGURES.get(layout, 'x')}-{layout}-total-time.png",
+        )
+        inputs.figures.append(
+            (
+                f"Figure {TOTAL_TIME_FIGURES.get(layout, '')}: {layout}, average total time",
+                relative(path, out),
+            )
+        )
+    for layout in dict.fromkeys(results["layout"]):
+        path = cost_figure(
+            curves,
+            lines,
+            layout,
+            out / "figures" / f"fig{COST_FIGURES.get(layout, 'x')}-{layout}-collision-cost.png",
+        )
+        inputs.figures.append(
+            (
+                f"Figure {COST_FIGURES.get(layout, '')}: {layout}, total time "
+                "against collision cost",
+                relative(path, out),
+            )
+        )
+    for layout in dict.fromkeys(results["layout"]):
+        picture = layout_picture(layout, out / "layouts" / f"{layout}.png")
+        if picture is not None:
+            inputs.pictures.append((layout, relative(picture, out)))
+    for source in model_files:
+        target = out / "models" / Path(source).name
+        copy_atomic(Path(source), target)
+        inputs.models.append(relative(target, out))
+    report = out / "report.md"
+    write_atomic(report, report_markdown(inputs))
+    return report

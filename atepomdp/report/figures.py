@@ -1,0 +1,170 @@
+"""The chapter's figures as PNG: average total time per team, total time against cost c.
+
+Average total time (figures 4.4, 4.6–4.8, 4.10): one bar per team with its σ, the
+layout's average over teams as a red line, as in the dissertation. Collision cost
+(figures 4.11–4.16): per team the re-simulated mean total time at each c (solid,
+markers) and eq. 4.1's line from the c = 1 experiment (dashed, same colour).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import pandas as pd
+
+from atepomdp.experiment.grid import ORDERS, team_groups
+from atepomdp.experiment.sweep import team_episodes
+from atepomdp.report.tables import group_label
+
+TOTAL_TIME_FIGURES: dict[str, str] = {
+    "sample": "4.4",
+    "5x5a": "4.6",
+    "5x5b": "4.7",
+    "5x5c": "4.8",
+    "6x6": "4.10",
+    "7x7": "4.10",
+}
+COST_FIGURES: dict[str, str] = {
+    "sample": "4.11",
+    "5x5a": "4.12",
+    "5x5b": "4.13",
+    "5x5c": "4.14",
+    "6x6": "4.15",
+    "7x7": "4.16",
+}
+# one colour per team group, fixed so a team looks the same in every figure
+COLOURS: dict[tuple[str, str], str] = {
+    ("none", ""): "#000000",
+    ("human", ""): "#7f7f7f",
+    ("random", ""): "#d62728",
+    ("distance", ""): "#ff7f0e",
+    ("ate-d", "partial"): "#1f77b4",
+    ("ate-s", "partial"): "#2ca02c",
+    ("ate-d", "full"): "#17becf",
+    ("ate-s", "full"): "#9467bd",
+}
+METADATA = {"Software": None}  # no version string: the same figure gives the same bytes
+
+
+def _orders_present(frame: pd.DataFrame, layout: str) -> list[str]:
+    """The orders this layout was run in, in the canonical order."""
+    present = set(frame.loc[frame["layout"] == layout, "order"])
+    return [o for o in ORDERS if o in present]
+
+
+def total_time_figure(results: pd.DataFrame, layout: str, path: Path) -> Path:
+    """Bars of each team's mean total time (± σ) per order, with the average as a red line."""
+    episodes = team_episodes(results[results["layout"] == layout])
+    orders = _orders_present(episodes, layout)
+    fig, axes = plt.subplots(1, len(orders), figsize=(6.5 * len(orders), 4.6), squeeze=False)
+    for ax, order in zip(axes[0], orders, strict=True):
+        part = episodes[episodes["order"] == order]
+        names, means, sds, colours = [], [], [], []
+        for team, belief in team_groups(order):
+            runs = part[(part["team"] == team) & (part["belief"] == belief)]
+            if runs.empty:
+                continue
+            names.append(group_label(team, belief).replace(" b_", "\nb_"))
+            means.append(float(runs["total_time"].mean()))
+            sds.append(float(runs["total_time"].std(ddof=0)))
+            colours.append(COLOURS[(team, belief)])
+        xs = range(len(names))
+        ax.bar(xs, means, yerr=sds, color=colours, capsize=4, edgecolor="black", linewidth=0.5)
+        for x, m in zip(xs, means, strict=True):
+            ax.text(
+                x,
+                m / 2,
+                f"{m:.2f}",
+                ha="center",
+                va="center",
+                color="white",
+                fontsize=8,
+                fontweight="bold",
+            )
+        average = sum(means) / len(means)
+        ax.axhline(average, color="red", linewidth=1.5, label=f"average {average:.2f}")
+        ax.set_xticks(list(xs), names, rotation=30, ha="right", fontsize=8)
+        ax.set_ylabel("average total time (time steps)")
+        ax.set_title(f"{order} order")
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(axis="y", alpha=0.3)
+    fig.suptitle(
+        f"Figure {TOTAL_TIME_FIGURES.get(layout, '')}: {layout} gridworld, "
+        "average total time per episode"
+    )
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def cost_figure(curves: pd.DataFrame, lines: pd.DataFrame, layout: str, path: Path) -> Path:
+    """Mean total time against collision cost c per order: re-simulated and eq. 4.1."""
+    orders = _orders_present(curves, layout)
+    fig, axes = plt.subplots(1, len(orders), figsize=(6.5 * len(orders), 4.8), squeeze=False)
+    for ax, order in zip(axes[0], orders, strict=True):
+        for team, belief in team_groups(order):
+            sim = _select(curves, layout, order, team, belief)
+            eq = _select(lines, layout, order, team, belief)
+            if sim.empty:
+                continue
+            colour = COLOURS[(team, belief)]
+            label = group_label(team, belief)
+            ax.plot(
+                sim["collision_cost"],
+                sim["total_time"],
+                "o-",
+                color=colour,
+                markersize=3.5,
+                linewidth=1.4,
+                label=label,
+            )
+            if not eq.empty:
+                ax.plot(
+                    eq["collision_cost"],
+                    eq["total_time"],
+                    "--",
+                    color=colour,
+                    linewidth=1.0,
+                    alpha=0.8,
+                )
+        ax.set_xlabel("collision cost c (time steps per warning)")
+        ax.set_ylabel("average total time (time steps)")
+        ax.set_title(f"{order} order")
+        ax.grid(alpha=0.3)
+        ax.legend(
+            fontsize=7,
+            loc="upper left",
+            title="solid: re-simulated, dashed: eq. 4.1",
+            title_fontsize=7,
+        )
+    fig.suptitle(
+        f"Figure {COST_FIGURES.get(layout, '')}: {layout} gridworld, "
+        "total time against collision cost"
+    )
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _select(frame: pd.DataFrame, layout: str, order: str, team: str, belief: str) -> pd.DataFrame:
+    """One team's rows of a sweep frame, by increasing cost."""
+    mask = (
+        (frame["layout"] == layout)
+        & (frame["order"] == order)
+        & (frame["team"] == team)
+        & (frame["belief"] == belief)
+    )
+    return frame[mask].sort_values("collision_cost")
+
+
+def _save(fig: plt.Figure, path: Path) -> Path:
+    """Write a figure as PNG through a temporary name, so no half-written file remains."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.tmp")
+    fig.savefig(temporary, format="png", dpi=110, metadata=METADATA)
+    plt.close(fig)
+    temporary.replace(path)
+    return path

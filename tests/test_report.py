@@ -1,0 +1,238 @@
+"""Tables, figures, findings and the transcribed dissertation tables.
+
+Expected numbers are worked out by hand from small frames made here; the transcribed
+tables are checked against the dissertation's text itself.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from atepomdp.report import findings as fnd
+from atepomdp.report.build import write_report
+from atepomdp.report.comparison import dissertation_table
+from atepomdp.report.tables import results_table, to_csv, to_latex, to_markdown
+
+REPO = Path(__file__).resolve().parents[1]
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _rows(team: str, belief: str, order: str, episodes: list[dict]) -> list[dict]:
+    """Per-teammate rows for one team from per-episode dicts of per-teammate tuples."""
+    out = []
+    for e, ep in enumerate(episodes):
+        for mate, (tasks, thinking, acting) in ep["mates"].items():
+            out.append(
+                dict(
+                    layout="sample",
+                    order=order,
+                    team=team,
+                    belief=belief,
+                    collision_cost=1,
+                    episode=e,
+                    teammate=mate,
+                    tasks=tasks,
+                    thinking=thinking,
+                    acting=acting,
+                    warning=0,
+                    total_time=ep["total"],
+                    collisions=ep["coll"],
+                    resets=0,
+                )
+            )
+    return out
+
+
+@pytest.fixture
+def frame() -> pd.DataFrame:
+    rows = []
+    rows += _rows(
+        "none",
+        "",
+        "random",
+        [
+            dict(mates={"human": (4, 4, 24)}, total=28, coll=0),
+            dict(mates={"human": (4, 4, 20)}, total=24, coll=0),
+        ],
+    )
+    rows += _rows(
+        "human",
+        "",
+        "random",
+        [
+            dict(mates={"human": (2, 2, 11), "human2": (2, 2, 12)}, total=14, coll=0),
+            dict(mates={"human": (2, 2, 10), "human2": (2, 2, 9)}, total=12, coll=0),
+        ],
+    )
+    rows += _rows(
+        "random",
+        "",
+        "random",
+        [
+            dict(mates={"human": (2, 2, 11), "robot": (2, 6, 11)}, total=17, coll=4),
+            dict(mates={"human": (3, 3, 14), "robot": (1, 2, 5)}, total=19, coll=1),
+        ],
+    )
+    rows += _rows(
+        "ate-d",
+        "partial",
+        "random",
+        [
+            dict(mates={"human": (2, 2, 11), "robot": (2, 7, 11)}, total=20, coll=0),
+            dict(mates={"human": (3, 3, 14), "robot": (1, 7, 5)}, total=21, coll=0),
+        ],
+    )
+    return pd.DataFrame(rows)
+
+
+def test_table_numbers_by_hand(frame: pd.DataFrame) -> None:
+    table = results_table(frame, "sample", "random")
+    assert list(table.columns) == [
+        ("None", "Human"),
+        ("Human", "Human"),
+        ("Human", "Human2"),
+        ("Random", "Human"),
+        ("Random", "Robot"),
+        ("ATE-POMDP (D) b_partial", "Human"),
+        ("ATE-POMDP (D) b_partial", "Robot"),
+    ]
+    assert len(table) == 10
+    # Random's human did 2 and 3 tasks: mean 2.5, population σ 0.5 (the dissertation's σ)
+    assert table.loc[("Tasks Completed", "mean"), ("Random", "Human")] == 2.5
+    assert table.loc[("Tasks Completed", "σ"), ("Random", "Human")] == 0.5
+    assert table.loc[("Thinking Time", "mean"), ("Random", "Robot")] == 4.0
+    assert table.loc[("Acting Time", "σ"), ("None", "Human")] == 2.0
+    assert table.loc[("Total Time", "mean"), ("Random", "Human")] == 18.0
+    assert table.loc[("Collisions", "mean"), ("Random", "Human")] == 2.5
+    assert table.loc[("Collisions", "σ"), ("Random", "Human")] == 1.5
+    # team metrics once per team; no collisions for None and Human (N/A)
+    assert pd.isna(table.loc[("Total Time", "mean"), ("Random", "Robot")])
+    assert pd.isna(table.loc[("Collisions", "mean"), ("Human", "Human")])
+    assert table.loc[("Total Time", "mean"), ("Human", "Human")] == 13.0
+
+
+def test_csv_markdown_latex_shapes(frame: pd.DataFrame) -> None:
+    table = results_table(frame, "sample", "random")
+    back = pd.read_csv(io.StringIO(to_csv(table)), header=[0, 1], index_col=[0, 1])
+    assert back.shape == (10, 7)
+    assert back.loc[("Total Time", "mean"), ("Random", "Human")] == 18.0
+    md = to_markdown(table, "t").splitlines()
+    rows = [line for line in md if line.startswith("| ")]
+    assert len(rows) == 11 and all(r.count("|") == 7 + 3 for r in rows)
+    tex = to_latex(table, "caption_x", "tab:x")
+    assert tex.count(r"\\") == 12 and r"\multicolumn{2}{c}{Random}" in tex
+    assert r"caption\_x" in tex
+
+
+def test_dissertation_transcription_against_the_text() -> None:
+    tables = fnd.load_dissertation_tables()
+    # 12 tables; random order: 15 teammate columns x 6 rows + 8 teams x 4 rows; arranged 11 / 6
+    counts = tables.groupby("table").size()
+    assert len(counts) == 12
+    for name, n in counts.items():
+        random = tables[tables["table"] == name]["order"].iloc[0] == "random"
+        assert n == (15 * 6 + 8 * 4 if random else 11 * 6 + 6 * 4), name
+    shared = Path(os.environ.get("ATEPOMDP_SHARED", REPO.parent / "shared"))
+    text = shared / "dissertation.txt"
+    if not text.is_file():
+        pytest.fail(f"dissertation text not found at {text}; set ATEPOMDP_SHARED")
+    lines = text.read_text().splitlines()
+    for row in tables.itertuples(index=False):
+        cells = lines[int(row.source_line) - 1].split("\t")
+        expected = row.value if row.value == row.value else "N/A"
+        if expected != "N/A":
+            assert any(c.strip() and float(c) == expected for c in cells if _num(c)), row
+    # §4.2's quoted per-layout averages of the teams' total times
+    quoted = {
+        ("sample", "random"): 18.91,
+        ("5x5b", "random"): 14.08,
+        ("6x6", "arranged"): 24.08,
+        ("7x7", "arranged"): 31.77,
+        ("5x5c", "arranged"): 20.03,
+    }
+    means = tables[(tables["metric"] == "total_time") & (tables["statistic"] == "mean")]
+    for (layout, order), average in quoted.items():
+        part = means[(means["layout"] == layout) & (means["order"] == order)]
+        assert part["value"].mean() == pytest.approx(average, abs=0.011)
+
+
+def _num(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
+def test_dissertation_table_shape_matches_ours() -> None:
+    t41 = dissertation_table(fnd.load_dissertation_tables(), "sample", "random")
+    assert t41.shape == (10, 15)
+    assert t41.loc[("Total Time", "mean"), ("Distance", "Human")] == 14.95
+    assert t41.loc[("Thinking Time", "σ"), ("Random", "Robot")] == 2.99
+    t42 = dissertation_table(fnd.load_dissertation_tables(), "sample", "arranged")
+    assert t42.shape == (10, 11)
+    assert t42.loc[("Collisions", "mean"), ("Random", "Human")] == 7.5
+
+
+def test_findings_on_the_dissertations_numbers() -> None:
+    summary = fnd.summarise_dissertation(fnd.load_dissertation_tables())
+    by = {f.key: f for f in fnd.FINDINGS}
+    # S beats D in every random-order table (worked out by hand from tables 4.1, 4.3–4.5,
+    # 4.9, 4.10: e.g. Sample 18.0 < 19.8 and 18.15 < 20.9)
+    assert fnd.verdict(by["s-over-d"].test(summary)) == "holds"
+    # Sample random: S partial 18.0 + 0c meets Distance (14.95 - 0.35) + 0.35c at c = 3.4/0.35
+    case = by["sample-s-distance"].test(summary)[0]
+    assert case.holds and f"{3.4 / 0.35:.2f}" in case.detail
+    # arranged order: D partial loses to Distance on Sample (19 vs 18.2) and 5x5A (17 vs 16.45)
+    assert fnd.verdict(by["d-arranged"].test(summary)) == "partly (4 of 6)"
+
+
+def test_write_report_files(frame: pd.DataFrame, tmp_path: Path) -> None:
+    arranged = frame[frame["team"] != "ate-d"].assign(order="arranged")
+    results = pd.concat([frame, arranged], ignore_index=True)
+    sweep = results[results["team"] == "random"].assign(collision_cost=0)
+    sweep["total_time"] -= sweep["collisions"]
+    solver = pd.DataFrame([dict(model="m1", method="incprune", vectors=3, seconds=0.1)])
+    source = tmp_path / "m1.alpha"
+    source.write_text("0\n1 2\n\n")
+    report = write_report(
+        tmp_path / "out",
+        results,
+        sweep,
+        episodes=2,
+        seed=0,
+        costs=[0, 1, 2],
+        solver=solver,
+        model_files=[source],
+    )
+    out = tmp_path / "out"
+    text = report.read_text()
+    for heading in (
+        "## Solved models",
+        "## Sample gridworld against the dissertation",
+        "## Findings of §4.3",
+        "## Tables",
+        "## Figures",
+    ):
+        assert heading in text
+    for stem in ("sample-random", "sample-arranged"):
+        for suffix in (".csv", ".md", ".tex"):
+            assert (out / "tables" / f"{stem}{suffix}").is_file()
+    pngs = sorted((out / "figures").glob("*.png"))
+    assert [p.name for p in pngs] == [
+        "fig4.11-sample-collision-cost.png",
+        "fig4.4-sample-total-time.png",
+    ]
+    assert all(p.read_bytes()[:8] == PNG for p in pngs)
+    assert (out / "models" / "m1.alpha").read_text() == "0\n1 2\n\n"
+    sweep_csv = pd.read_csv(out / "sweep.csv", keep_default_na=False)
+    random0 = sweep_csv[(sweep_csv["team"] == "random") & (sweep_csv["collision_cost"] == 0)]
+    # random/random episodes: totals 17, 19 with 4, 1 collisions -> c = 0: (13 + 18) / 2
+    assert random0[random0["order"] == "random"]["total_time"].iloc[0] == 15.5
+    assert random0[random0["order"] == "random"]["eq41_total_time"].iloc[0] == 15.5
+    assert not [p for p in out.rglob("*") if ".tmp" in p.name]
