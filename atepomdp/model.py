@@ -143,7 +143,7 @@ class TabularPOMDP:
         start = np.asarray(self.start, dtype=float)
         if not np.all(np.isfinite(start)) or np.any(start < 0):
             s = int(np.argmax(~np.isfinite(start) | (start < 0)))
-            found.append(f"start[{self.states[s]}] = {start[s]!r} is not a probability")
+            found.append(f"start[{self.states[s]}] = {float(start[s])!r} is not a probability")
         elif abs(start.sum() - 1.0) > PROB_TOLERANCE:
             found.append(f"start sums to {start.sum():.6f}, not 1 (within {PROB_TOLERANCE:g})")
         return found
@@ -163,7 +163,7 @@ class TabularPOMDP:
         bad = ~np.isfinite(array) | (array < 0) | (array > 1 + PROB_TOLERANCE)
         for a, r, c in np.argwhere(bad)[:5]:
             found.append(
-                f"{label}[{self.actions[a]}, {rows[r]}, {columns[c]}] = {array[a, r, c]!r} "
+                f"{label}[{self.actions[a]}, {rows[r]}, {columns[c]}] = {float(array[a, r, c])!r} "
                 "is not a probability"
             )
         sums = array.sum(axis=2)

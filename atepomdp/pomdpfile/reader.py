@@ -18,9 +18,10 @@ observation is named)::
 
 Numbers need a leading digit (``.5`` is rejected, as the original does); exponents are
 read (pomdp-solve 5.5 reads them). Later lines override earlier ones. Every T and O row
-must sum to 1 within 1e-5. Rewards with an end state or observation are folded into
-``R[a, s] = sum_{s', z} T[a, s, s'] O[a, s', z] r(a, s, s', z)``; ``values: cost``
-negates them. The start belief defaults to uniform. Comment lines before the first
+must sum to 1 within 1e-5. Rewards are folded into
+``R[a, s] = sum_{s', z} T[a, s, s'] O[a, s', z] r(a, s, s', z)`` like the original does
+(so a row that sums to 1 only within 1e-5 scales its reward); ``values: cost`` negates
+them. The start belief defaults to uniform. Comment lines before the first
 statement become the model's ``header``.
 """
 
@@ -261,7 +262,7 @@ class _Parser:
             self.declared_at[kind] = [self.tok[2]] * count
             self.i += 1
             kind2, text, pos = self.tok
-            if kind2 == "NAME" or kind2 in _KEYWORDS - set(_PREAMBLE):
+            if kind2 == "NAME":
                 glued = pos == self.tokens[self.i - 1][2] + len(self.tokens[self.i - 1][1])
                 start = self.tokens[self.i - 1][2]
                 if glued:
@@ -546,8 +547,14 @@ class _Parser:
                 cell[sp, z] = value
 
     def _expected_rewards(self) -> np.ndarray:
-        """R[a, s]: the scalar cells as given, split cells as sum_{s', z} T O r."""
-        R = self.R_scalar.copy()
+        """R[a, s] = sum_{s', z} T O r, as the original computes it.
+
+        A whole-cell reward v becomes v times the row's probability mass (which the 1e-5
+        tolerance lets differ from 1); a mass within 1e-12 of 1 leaves v exactly as
+        written, so files written by this package read back exactly.
+        """
+        mass = np.einsum("ast,at->as", self.T, self.O.sum(axis=2))
+        R = self.R_scalar * np.where(np.abs(mass - 1.0) <= 1e-12, 1.0, mass)
         for (a, s), cell in self.R_dense.items():
             R[a, s] = float(self.T[a, s] @ (self.O[a] * cell).sum(axis=1))
         return R
