@@ -1,0 +1,374 @@
+"""The vendored pomdp-solve's .POMDP parser, run as the ASan+UBSan binary with -parse_only.
+
+Expectations come from outside the parser: the original pomdp-solve's verdicts and line
+numbers in shared/reference/malformed, counts taken from the problem files by a separate
+token scan here, rewards worked out by hand, and the located defects written into
+tests/data/bad_pomdp (each file's first line says where its error is).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+# Parametrisation happens before fixtures exist: find shared/ as conftest.py does.
+SHARED = Path(os.environ.get("ATEPOMDP_SHARED") or REPO.parent / "shared")
+BAD_DIR = REPO / "tests" / "data" / "bad_pomdp"
+KEYWORDS = {
+    "discount",
+    "values",
+    "states",
+    "actions",
+    "observations",
+    "start",
+    "T",
+    "O",
+    "R",
+    "uniform",
+    "identity",
+    "include",
+    "exclude",
+    "reset",
+    "reward",
+    "cost",
+}
+SANITIZER = re.compile(r"Sanitizer|runtime error:")
+LOCATED = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<col>\d+): (?P<msg>.+)$")
+
+
+def run_parse(binary: Path, path: Path, mode: str = "true") -> subprocess.CompletedProcess[str]:
+    """Run the solver on one file with -parse_only MODE and capture its output."""
+    return subprocess.run(
+        [str(binary), "-pomdp", str(path), "-parse_only", mode],
+        capture_output=True,
+        text=True,
+        errors="replace",
+        timeout=120,
+        check=False,
+    )
+
+
+def tokens(text: str) -> list[str]:
+    """Split a .POMDP text into tokens: comments dropped, ':' always its own token."""
+    no_comments = "\n".join(line.split("#", 1)[0] for line in text.splitlines())
+    return no_comments.replace(":", " : ").split()
+
+
+def preamble(text: str) -> dict[str, object]:
+    """The declared sizes, names, discount and values of a file, read by a plain token scan."""
+    toks = tokens(text)
+    out: dict[str, object] = {}
+    for i, tok in enumerate(toks[:-1]):
+        if toks[i + 1] != ":":
+            continue
+        if tok in ("states", "actions", "observations"):
+            items = []
+            for t in toks[i + 2 :]:
+                if t in KEYWORDS or t == ":":
+                    break
+                items.append(t)
+            if len(items) == 1 and items[0].isdigit():
+                out[tok] = int(items[0])
+                out[tok + "_names"] = [str(k) for k in range(int(items[0]))]
+            else:
+                out[tok] = len(items)
+                out[tok + "_names"] = items
+        elif tok == "discount":
+            out["discount"] = float(toks[i + 2])
+        elif tok == "values":
+            out["values"] = toks[i + 2]
+    return out
+
+
+def printed(stdout: str) -> dict[str, str]:
+    """The 'key: value' lines -parse_only prints (first occurrence of each key)."""
+    out: dict[str, str] = {}
+    for line in stdout.splitlines():
+        key, _, value = line.partition(": ")
+        out.setdefault(key, value)
+    return out
+
+
+def dump(stdout: str) -> tuple[dict, dict, dict]:
+    """T, O and R entries from -parse_only full, keyed by index tuples."""
+    t: dict[tuple[int, ...], float] = {}
+    o: dict[tuple[int, ...], float] = {}
+    r: dict[tuple[int, ...], float] = {}
+    for line in stdout.splitlines():
+        m = re.fullmatch(r"([TOR]): ([\d :]+) (\S+)", line)
+        if not m:
+            continue
+        key = tuple(int(x) for x in m.group(2).split(":"))
+        {"T": t, "O": o, "R": r}[m.group(1)][key] = float(m.group(3))
+    return t, o, r
+
+
+def first_error(stderr: str) -> re.Match[str]:
+    """The first stderr line, which must be a located FILE:LINE:COL: message."""
+    line = stderr.splitlines()[0] if stderr else ""
+    m = LOCATED.match(line)
+    assert m, f"not a located message: {line!r}"
+    return m
+
+
+def original_verdict(reference_dir: Path, name: str) -> tuple[bool, set[int], str]:
+    """What the original did with a malformed/ file: solved?, lines it named, its text."""
+    mal = reference_dir / "malformed"
+    text = ""
+    for suffix in (".stdout", ".stderr"):
+        p = mal / (name + suffix)
+        if p.exists():
+            text += p.read_text(errors="replace")
+    results = (mal / "results.txt").read_text(errors="replace")
+    for section in results.split("=== ")[1:]:
+        if section.startswith(name + ".POMDP"):
+            text += section
+    solved = "Solution found" in text
+    lines = {int(n) for n in re.findall(r"line (\d+):", text)}
+    return solved, lines, text
+
+
+# ---- the reference problems ------------------------------------------------------------
+
+
+def problem_files() -> list[Path]:
+    """Every .POMDP in the reference corpus (looked up beside the repository)."""
+    base = SHARED / "reference" / "problems"
+    return sorted(base.glob("*.POMDP"))
+
+
+def original_rejected(reference_dir: Path, name: str) -> bool:
+    """True when every run the original made of this problem exited 255."""
+    rcs = [p.read_text().strip() for p in (reference_dir / "out" / name).glob("*.rc")]
+    return bool(rcs) and all(rc == "255" for rc in rcs)
+
+
+@pytest.mark.parametrize("path", problem_files(), ids=lambda p: p.stem)
+def test_reference_problem_sizes(solver_binary_asan: Path, reference_dir: Path, path: Path) -> None:
+    """Each problem parses with the sizes its preamble declares, or fails where the original did."""
+    res = run_parse(solver_binary_asan, path)
+    assert not SANITIZER.search(res.stderr), res.stderr
+    if original_rejected(reference_dir, path.stem):
+        assert res.returncode == 255
+        orig = (reference_dir / "out" / path.stem / "incprune.stdout").read_text()
+        orig_lines = {int(n) for n in re.findall(r"line (\d+):", orig)}
+        assert int(first_error(res.stderr).group("line")) in orig_lines
+        return
+    assert res.returncode == 0, res.stderr
+    want = preamble(path.read_text())
+    got = printed(res.stdout)
+    assert int(got["states"]) == want["states"]
+    assert int(got["actions"]) == want["actions"]
+    assert int(got["observations"]) == want["observations"]
+    assert float(got["discount"]) == pytest.approx(want["discount"])
+    assert got["values"] == want["values"]
+
+
+def test_problem_list_is_not_empty(reference_dir: Path) -> None:
+    """The parametrised test above must have problems to run on."""
+    assert len(problem_files()) >= 10
+
+
+def test_tiger_entries(solver_binary_asan: Path, reference_dir: Path) -> None:
+    """tiger.aaai: identity / uniform / matrix forms and wildcard rewards, entry by entry."""
+    res = run_parse(solver_binary_asan, reference_dir / "problems" / "tiger.aaai.POMDP", "full")
+    assert res.returncode == 0, res.stderr
+    t, o, r = dump(res.stdout)
+    for s in range(2):
+        for s2 in range(2):
+            assert t[(0, s, s2)] == (1.0 if s == s2 else 0.0)  # listen: identity
+            assert t[(1, s, s2)] == 0.5 and t[(2, s, s2)] == 0.5  # opens: uniform
+            assert o[(1, s, s2)] == 0.5 and o[(2, s, s2)] == 0.5
+    assert (o[(0, 0, 0)], o[(0, 0, 1)], o[(0, 1, 0)], o[(0, 1, 1)]) == (0.85, 0.15, 0.15, 0.85)
+    # listen -1 everywhere; open-left: -100 with the tiger left, +10 right; open-right mirrored
+    assert [r[(a, s)] for a in range(3) for s in range(2)] == [-1, -1, -100, 10, 10, -100]
+    assert "start: 0.5 0.5" in res.stdout
+
+
+def test_expected_reward_sums_over_end_states(
+    solver_binary_asan: Path, reference_dir: Path
+) -> None:
+    """manuel-hartman: rewards on end states are weighted by T (worked out by hand)."""
+    path = reference_dir / "problems" / "manuel-hartman.2013-09-19.POMDP"
+    res = run_parse(solver_binary_asan, path, "full")
+    assert res.returncode == 0, res.stderr
+    _, o, r = dump(res.stdout)
+    # a: s1 -> 0.7 s1 + 0.3 s2, s2 -> s2; reward 10 on reaching s1, -30 on s2.
+    assert r[(0, 0)] == pytest.approx(0.7 * 10 + 0.3 * -30)
+    assert r[(0, 1)] == pytest.approx(-30)
+    assert r[(1, 0)] == pytest.approx(10) and r[(1, 1)] == pytest.approx(10)
+    # O: * : s1 : y 0.9 sets every action
+    assert o[(0, 0, 0)] == 0.9 and o[(1, 0, 0)] == 0.9 and o[(1, 1, 1)] == 0.8
+    assert "start: 0.5 0.5" in res.stdout
+
+
+def test_cost_values_are_negated(solver_binary_asan: Path, reference_dir: Path) -> None:
+    """ejs3 says `values: cost`: the rewards the model holds are the file's entries negated."""
+    res = run_parse(solver_binary_asan, reference_dir / "problems" / "ejs3.POMDP", "full")
+    assert res.returncode == 0, res.stderr
+    _, _, r = dump(res.stdout)
+    assert [r[(a, s)] for a in range(2) for s in range(2)] == [-4, 4, 0, 3]
+    assert printed(res.stdout)["values"] == "cost"
+
+
+def test_single_state_start(solver_binary_asan: Path, reference_dir: Path) -> None:
+    """uav-search starts in state g (index 6) and sets T by single entries."""
+    path = reference_dir / "problems" / "uav-search.raissa-bravo.orig.POMDP"
+    res = run_parse(solver_binary_asan, path, "full")
+    assert res.returncode == 0, res.stderr
+    t, _, _ = dump(res.stdout)
+    assert "start: 0 0 0 0 0 0 1 0" in res.stdout
+    assert t[(0, 0, 7)] == 1.0 and t[(1, 0, 3)] == 1.0  # T: n : a : h 1, T: s : a : d 1
+
+
+def test_later_lines_override_and_start_forms(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """A later entry overrides an earlier one; include/exclude lists give uniform starts."""
+    base = (
+        "discount: 0.5\nvalues: reward\nstates: a b c\nactions: 2\nobservations: 1\n{start}\n"
+        "T: * uniform\nT: 1 : c : c 0.9\nT: 1 : c : a 0.1\nT: 1 : c : b 0.0\n"
+        "O: * uniform\nR: * : * : * : * 3\nR: 0 : b : * : * 5\n"
+    )
+    cases = {
+        "start include: a c": "0.5 0 0.5",
+        "start exclude: b": "0.5 0 0.5",
+        "start: c": "0 0 1",
+        "start: uniform": None,
+    }
+    for start, vector in cases.items():
+        path = tmp_path / "m.POMDP"
+        path.write_text(base.format(start=start))
+        res = run_parse(solver_binary_asan, path, "full")
+        assert res.returncode == 0, (start, res.stderr)
+        t, _, r = dump(res.stdout)
+        assert t[(1, 2, 2)] == 0.9 and t[(1, 2, 0)] == 0.1 and t[(1, 2, 1)] == 0.0
+        assert t[(0, 2, 2)] == pytest.approx(1 / 3)
+        assert r[(0, 1)] == 5 and r[(0, 0)] == 3 and r[(1, 1)] == 3
+        if vector:
+            assert f"start: {vector}\n" in res.stdout
+
+
+def test_missing_newline_at_end(
+    solver_binary_asan: Path, reference_dir: Path, tmp_path: Path
+) -> None:
+    """A file whose last line has no newline reads the same."""
+    text = (reference_dir / "problems" / "tiger.aaai.POMDP").read_text().rstrip()
+    path = tmp_path / "tiger.POMDP"
+    path.write_text(text)
+    res = run_parse(solver_binary_asan, path, "full")
+    assert res.returncode == 0, res.stderr
+    assert dump(res.stdout)[2][(2, 1)] == -100
+
+
+# ---- the original's malformed inputs ---------------------------------------------------
+
+
+def malformed_files() -> list[Path]:
+    """Every .POMDP in reference/malformed."""
+    return sorted((SHARED / "reference" / "malformed").glob("*.POMDP"))
+
+
+@pytest.mark.parametrize("path", malformed_files(), ids=lambda p: p.stem)
+def test_malformed_like_the_original(
+    solver_binary_asan: Path, reference_dir: Path, path: Path
+) -> None:
+    """Accepted where the original solved it; else rejected at a line the original named."""
+    solved, lines, text = original_verdict(reference_dir, path.stem)
+    assert text, f"no record of the original's run on {path.name}"
+    res = run_parse(solver_binary_asan, path)
+    assert not SANITIZER.search(res.stderr), res.stderr
+    if solved:
+        assert res.returncode == 0, res.stderr
+        return
+    assert res.returncode == 255
+    err = first_error(res.stderr)
+    assert err.group("file") == str(path)
+    if lines:
+        assert int(err.group("line")) in lines, (lines, res.stderr)
+    m = re.search(r"Bad probability sum for (\w): action=(\d+), state=(\d+)", text)
+    info = preamble(path.read_text())
+    if m and not lines and "actions_names" in info:  # a pure sum failure: name the same row
+        action = info["actions_names"][int(m.group(2))]
+        state = info["states_names"][int(m.group(3))]
+        assert f"for {m.group(1)}: action '{action}'" in res.stderr
+        assert f"state '{state}'" in res.stderr
+
+
+def test_near_one_sums_are_kept(solver_binary_asan: Path, reference_dir: Path) -> None:
+    """prob_sum_within_1e-5 and sci_notation_ok read with their numbers as written."""
+    mal = reference_dir / "malformed"
+    res = run_parse(solver_binary_asan, mal / "prob_sum_within_1e-5.POMDP", "full")
+    assert res.returncode == 0, res.stderr
+    assert dump(res.stdout)[1][(0, 0, 0)] == 0.8500001
+    res = run_parse(solver_binary_asan, mal / "sci_notation_ok.POMDP", "full")
+    assert res.returncode == 0, res.stderr
+    assert dump(res.stdout)[2][(0, 0)] == -1.0  # R: listen ... -1.0e+00
+
+
+# ---- our own bad inputs ----------------------------------------------------------------
+
+
+def bad_files() -> list[Path]:
+    """tests/data/bad_pomdp/*.POMDP; each begins `# expect LINE:COL message-part`."""
+    return sorted(BAD_DIR.glob("*.POMDP"))
+
+
+def test_enough_bad_inputs() -> None:
+    """At least 20 hand-made defects."""
+    assert len(bad_files()) >= 20
+
+
+@pytest.mark.parametrize("path", bad_files(), ids=lambda p: p.stem)
+def test_bad_input_is_located(solver_binary_asan: Path, path: Path) -> None:
+    """Each defect is reported first, at the line and column its header names."""
+    header = path.read_bytes().split(b"\n", 1)[0].decode()
+    m = re.fullmatch(r"# expect (\d+):(\d+) (.+)", header)
+    assert m, f"{path.name}: bad header {header!r}"
+    res = run_parse(solver_binary_asan, path)
+    assert not SANITIZER.search(res.stderr), res.stderr
+    assert res.returncode == 255
+    err = first_error(res.stderr)
+    assert (err.group("line"), err.group("col")) == (m.group(1), m.group(2)), res.stderr
+    assert m.group(3) in err.group("msg")
+
+
+def test_random_bytes(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """2 MB of seeded random bytes: a located error, exit 255, no sanitizer report."""
+    rng = np.random.default_rng(20261212)
+    path = tmp_path / "random.POMDP"
+    path.write_bytes(rng.integers(0, 256, size=2 * 1024 * 1024, dtype=np.uint8).tobytes())
+    res = run_parse(solver_binary_asan, path)
+    assert res.returncode == 255
+    assert not SANITIZER.search(res.stderr)
+    first_error(res.stderr)
+
+
+def test_random_tokens(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """2 MB of seeded random format tokens: many errors, capped, all located."""
+    rng = np.random.default_rng(7)
+    vocab = [*sorted(KEYWORDS), ":", "*", "0.5", "1", "-2", "a", "b", "\n", "#x\n", "3e-2"]
+    words = rng.choice(vocab, size=400_000)
+    path = tmp_path / "tokens.POMDP"
+    path.write_text(
+        "discount: 0.5 values: reward states: a b actions: 2 observations: 2\n" + " ".join(words)
+    )
+    res = run_parse(solver_binary_asan, path)
+    assert res.returncode == 255
+    assert not SANITIZER.search(res.stderr)
+    located = [line for line in res.stderr.splitlines() if LOCATED.match(line)]
+    assert 1 <= len(located) <= 20
+    assert "too many errors" in res.stderr or len(located) < 20
+
+
+def test_long_line_of_colons(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """One 300 000-character line of ':' is rejected quickly and located on line 1."""
+    path = tmp_path / "colons.POMDP"
+    path.write_text(":" * 300_000)
+    res = run_parse(solver_binary_asan, path)
+    assert res.returncode == 255
+    assert first_error(res.stderr).group("line") == "1"
