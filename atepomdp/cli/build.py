@@ -1,0 +1,88 @@
+"""`atepomdp build LAYOUT --variant D|S --out DIR`: one `.POMDP` per perspective plus a
+`manifest.json` naming each file's perspective, trajectories and state map.
+
+For S the model of each perspective holds every task from there (the online phase
+builds the models of fewer remaining tasks on demand).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from atepomdp.errors import AtepomdpError
+
+
+def _layout(ctx: click.Context, param: click.Parameter, value: str):
+    """A shipped layout's name or a layout file; an unknown name is a usage error."""
+    from atepomdp import layouts
+
+    if not Path(value).exists() and value not in layouts.names():
+        raise click.BadParameter(
+            f"{value!r} is neither a layout file nor a shipped layout "
+            f"({', '.join(layouts.names())})"
+        )
+    return layouts.load(value)
+
+
+@click.command("build")
+@click.argument("layout", callback=_layout, metavar="LAYOUT")
+@click.option(
+    "--variant",
+    type=click.Choice(["D", "S"]),
+    default="D",
+    show_default=True,
+    help="Dynamic (human_X indicating actions) or static (assist_X) models.",
+)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    required=True,
+    help="Folder for the .POMDP files and manifest.json (created if missing).",
+)
+@click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Seed of the Q-learning that learns the person's trajectories.",
+)
+@click.pass_context
+def command(ctx: click.Context, layout, variant: str, out_dir: Path, seed: int) -> None:
+    """Build the ATE-POMDP of every perspective of LAYOUT (a shipped name or a file)."""
+    from atepomdp.ate import build_ate_model
+    from atepomdp.behaviours import QLearningConfig, learn_behaviours
+    from atepomdp.pomdpfile import write_pomdp
+    from atepomdp.solver.files import write_atomic
+
+    quiet = (ctx.obj or {}).get("verbosity", 0) < 0
+    behaviours = learn_behaviours(layout, QLearningConfig(seed=seed))
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise AtepomdpError(f"cannot create {out_dir}: {exc.strerror or exc}") from None
+    models = []
+    for perspective in layout.perspectives():
+        model = build_ate_model(behaviours, perspective, variant)
+        path = out_dir / f"{layout.name}-{variant}-{perspective}.POMDP"
+        write_pomdp(model.pomdp, path)
+        models.append({"file": path.name, **model.manifest()})
+        if not quiet:
+            p = model.pomdp
+            click.echo(
+                f"{path}: {p.n_states} states, {p.n_actions} actions, "
+                f"{p.n_observations} observations, horizon {model.horizon}"
+            )
+    manifest = {
+        "layout": layout.name,
+        "source": str(layout.source),
+        "variant": variant,
+        "seed": seed,
+        "models": models,
+    }
+    write_atomic(out_dir / "manifest.json", json.dumps(manifest, indent=2) + "\n")
+    if not quiet:
+        click.echo(f"{out_dir / 'manifest.json'}: {len(models)} models")

@@ -1,0 +1,111 @@
+"""`atepomdp inspect`: .POMDP, .alpha and .pg files, checked against counts taken from
+the files' text and the original's run table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from atepomdp.cli import main
+
+
+def run(args: list[str], capsys) -> tuple[int, str, str]:
+    """Run the CLI as the console script does: exit status, stdout, stderr."""
+    with pytest.raises(SystemExit) as info:
+        main(args)
+    out, err = capsys.readouterr()
+    return int(info.value.code or 0), out, err
+
+
+def test_inspect_prints_built_models_back(tmp_path: Path, capsys) -> None:
+    """Every file of `build sample`: its state count and the trajectories of its header."""
+    assert run(["-q", "build", "sample", "--out", str(tmp_path)], capsys)[0] == 0
+    for perspective, states, n_traj in [
+        ("H", 25, 4),
+        ("A", 23, 3),
+        ("B", 23, 3),
+        ("C", 23, 3),
+        ("D", 23, 3),
+    ]:
+        rc, out, err = run(["inspect", str(tmp_path / f"sample-D-{perspective}.POMDP")], capsys)
+        assert rc == 0, err
+        assert f"states: {states} " in out
+        assert f"perspective: {perspective}" in out
+        assert f"trajectories ({n_traj}):" in out
+        assert "validation: ok" in out
+    rc, out, _ = run(["inspect", str(tmp_path / "sample-D-H.POMDP")], capsys)
+    assert "t1 A: left left up up collect" in out
+    assert "start belief (4 of 25 states): t1_A_0 0.25" in out
+    # wait: one successor per state; 4 task actions: one each -> 5 x 25 non-zeros
+    assert "T: 125 non-zero of 3125" in out
+
+
+def test_inspect_tiger(reference_dir: Path, capsys) -> None:
+    """tiger.aaai: identity + two uniform T blocks, 12 O entries, uniform start."""
+    rc, out, _ = run(["inspect", str(reference_dir / "problems" / "tiger.aaai.POMDP")], capsys)
+    assert rc == 0
+    assert "states: 2  actions: 3  observations: 2" in out
+    assert "T: 10 non-zero of 12" in out and "O: 12 non-zero of 12" in out
+    assert "tiger-left 0.5, tiger-right 0.5" in out
+    assert "trajectories: none named in the header" in out
+
+
+def _alpha_text(path: Path) -> tuple[list[int], np.ndarray]:
+    """The action and vector lines of an .alpha file, read here independently."""
+    lines = [line.split() for line in path.read_text().splitlines() if line.strip()]
+    actions = [int(line[0]) for line in lines[0::2]]
+    return actions, np.array([[float(v) for v in line] for line in lines[1::2]])
+
+
+def test_inspect_alpha_with_its_model(reference_dir: Path, capsys) -> None:
+    """tiger incprune: 9 vectors (RUNS.md), counts per action, value at (0.5, 0.5)."""
+    alpha = reference_dir / "out" / "tiger.aaai" / "incprune.alpha"
+    problem = reference_dir / "problems" / "tiger.aaai.POMDP"
+    actions, vectors = _alpha_text(alpha)
+    rc, out, err = run(["inspect", str(alpha), "--pomdp", str(problem)], capsys)
+    assert rc == 0, err
+    assert "vectors: 9  states: 2" in out
+    names = ["listen", "open-left", "open-right"]
+    counts = ", ".join(f"{names[a]} {actions.count(a)}" for a in sorted(set(actions)))
+    assert f"per action: {counts}" in out
+    values = vectors @ np.array([0.5, 0.5])
+    best = names[actions[int(np.argmax(values))]]
+    assert f"value {values.max():.6g}, best action {best}" in out
+    assert f"values: {vectors.min():.6g} to {vectors.max():.6g}" in out
+
+
+def test_inspect_pg_counts_impossible_observations(reference_dir: Path, capsys) -> None:
+    """4x3.95 at horizon 5: 15 nodes (RUNS.md), and as many `-` as the text has."""
+    pg = reference_dir / "out" / "4x3.95" / "incprune_h5.pg"
+    dashes = pg.read_text().split().count("-")
+    rc, out, _ = run(["inspect", str(pg)], capsys)
+    assert rc == 0
+    assert "nodes: 15  observations: 6" in out
+    assert f"impossible observations: {dashes} of 90" in out and dashes > 0
+
+
+def test_errors(reference_dir: Path, tmp_path: Path, capsys) -> None:
+    """A located message for a bad file (1), a usage error for an unknown kind (2), a
+    mismatched --pomdp (1); never a traceback."""
+    bad = reference_dir / "malformed" / "undefined_state.POMDP"
+    rc, _, err = run(["inspect", str(bad)], capsys)
+    assert rc == 1 and f"{bad}:31:" in err and "Traceback" not in err
+    other = tmp_path / "notes.txt"
+    other.write_text("x")
+    rc, _, err = run(["inspect", str(other)], capsys)
+    assert rc == 2 and "not a .POMDP, .alpha or .pg file" in err
+    alpha = reference_dir / "out" / "tiger.aaai" / "incprune.alpha"
+    rc, _, err = run(
+        ["inspect", str(alpha), "--pomdp", str(reference_dir / "problems" / "1d.POMDP")], capsys
+    )
+    assert rc == 1 and "2 values per vector but the model has 4 states" in err
+    rc, _, err = run(["inspect", str(tmp_path / "missing.POMDP")], capsys)
+    assert rc == 2 and "Traceback" not in err
+
+
+def test_help(capsys) -> None:
+    """--help works and names --pomdp."""
+    rc, out, _ = run(["inspect", "--help"], capsys)
+    assert rc == 0 and "--pomdp" in out
