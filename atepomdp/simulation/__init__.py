@@ -1,0 +1,37 @@
+"""The HRC simulation (SPEC §7): a loop over steps, teammates behind one interface, metrics.
+
+`simulate(layout, team=..., order=..., episodes=20, seed=0)` returns the tidy episode frame;
+`summary(frame)` the mean/σ table of tables 4.1–4.12. Modules: `world` (the episode's
+state), `teammates` (people and robots), `hrc` (the loop and the teams), `policies` (the
+solved ATE-POMDPs), `metrics` (frames and summaries).
+"""
+
+from __future__ import annotations
+
+from atepomdp.simulation.hrc import (
+    ATE_TEAMS,
+    BELIEFS,
+    ORDERS,
+    TEAMS,
+    check_configuration,
+    make_team,
+    run_episode,
+    simulate,
+)
+from atepomdp.simulation.metrics import EPISODE_COLUMNS, format_summary, summary
+from atepomdp.simulation.world import SimulationError
+
+__all__ = [
+    "ATE_TEAMS",
+    "BELIEFS",
+    "EPISODE_COLUMNS",
+    "ORDERS",
+    "TEAMS",
+    "SimulationError",
+    "check_configuration",
+    "format_summary",
+    "make_team",
+    "run_episode",
+    "simulate",
+    "summary",
+]

@@ -1,0 +1,319 @@
+"""The teammates of the HRC simulation behind one small interface (SPEC §7, dissertation §4.1.2).
+
+A teammate is its *thinking* component: ``think(view)`` returns the task it selects in this
+step, or None when it has not chosen yet (an ATE robot's ``wait``, a Distance robot that
+has not seen the person commit). ``idle(view)`` says it has nothing left to choose from.
+``warned(task, view)`` tells a robot its selection collided. The *acting* component is the
+same for everyone and lives in the loop (`World.act`): one move of the chosen task's
+trajectory per step. A new robot is a new class here, not a new branch in the loop.
+
+Each think leaves a one-line ``note`` (what it saw, believed, chose) for ``--trace``.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import ClassVar
+
+import numpy as np
+
+from atepomdp.ate import AteModel
+from atepomdp.belief import (
+    BeliefError,
+    DiscreteUpdater,
+    ImpossibleObservation,
+    b_full,
+    b_partial,
+    support,
+)
+from atepomdp.gridworld import manhattan
+from atepomdp.simulation.world import Body, View, World
+
+
+class Teammate(ABC):
+    """One member of a team: a person or a robot, defined by how it thinks."""
+
+    kind: ClassVar[str] = "robot"
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.note = ""
+        self.resets = 0
+
+    def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
+        """Start an episode: the teammate's body, the world and the episode's generator."""
+        self.world = world
+        self.body = body
+        self.rng = rng
+        self.note = ""
+        self.resets = 0
+
+    def idle(self, view: View) -> bool:
+        """Whether there is nothing left for it to choose (it idles this step)."""
+        return False
+
+    @abstractmethod
+    def think(self, view: View) -> str | None:
+        """One thinking step: the selected task, or None (not chosen yet)."""
+
+    def warned(self, task: str, view: View) -> None:  # noqa: B027 - optional hook
+        """Its selection of ``task`` collided; the person warns, it re-thinks next."""
+
+
+class Person(Teammate):
+    """A person: selects a task in one step from the shared list (SPEC §7's think).
+
+    Random order: uniformly among tasks neither completed nor claimed; arranged order:
+    the next unclaimed task of the episode's order.
+    """
+
+    kind = "person"
+
+    def idle(self, view: View) -> bool:
+        """Nothing left to claim."""
+        return not view.world.free()
+
+    def think(self, view: View) -> str | None:
+        """Pick a free task."""
+        world = view.world
+        if world.arranged:
+            task = world.next_in_order()
+        else:
+            free = world.free()
+            task = free[int(self.rng.integers(len(free)))] if free else None
+        self.note = f"picks {task}"
+        return task
+
+
+class Robot(Teammate):
+    """A robot with its own task list: all tasks minus those it did, inferred or was warned on."""
+
+    def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
+        """A fresh list of every task."""
+        super().begin(world, body, rng)
+        self.todo: list[str] = list(world.tasks)
+
+    def idle(self, view: View) -> bool:
+        """Its list is empty."""
+        return not self.todo
+
+    def nearest(self, exclude: str | None = None) -> str | None:
+        """The task of its list nearest to itself (Manhattan, ties by name)."""
+        cells = self.world.layout.objects
+        options = [t for t in self.todo if t != exclude]
+        if not options:
+            return None
+        return min(options, key=lambda t: (manhattan(self.body.cell, cells[t]), t))
+
+    def after_in_order(self, task: str) -> str | None:
+        """Arranged order: the first task of its list that comes after ``task`` in the order."""
+        order = self.world.order
+        return next((t for t in order[order.index(task) + 1 :] if t in self.todo), None)
+
+    def select(self, task: str | None) -> str | None:
+        """Take ``task`` off its list (it is about to be done) and return it."""
+        if task is not None and task in self.todo:
+            self.todo.remove(task)
+        return task
+
+
+class RandomRobot(Robot):
+    """Picks uniformly from its own list, one step per pick (§4.1.2 Random)."""
+
+    def think(self, view: View) -> str | None:
+        """Pick a task at random from the list."""
+        task = self.todo[int(self.rng.integers(len(self.todo)))]
+        self.note = f"picks {task} from {','.join(self.todo)}"
+        return self.select(task)
+
+
+class DistanceRobot(Robot):
+    """Infers the person's task from Manhattan distances (§4.1.2 Distance, SPEC §7).
+
+    The person's intention is the closest object of its list whose distance shrank in the
+    last step, once that distance is at most ``threshold`` (ties by name). Random order: it
+    then picks the nearest other task of its list, which is not updated with the inferred
+    task (so it can pick tasks already done); arranged order: the inferred task leaves the
+    list and it picks the next one after it in the order.
+    """
+
+    def __init__(self, name: str, threshold: int = 3) -> None:
+        super().__init__(name)
+        self.threshold = threshold
+
+    def think(self, view: View) -> str | None:
+        """Look at how the person's distances changed; select once one is close enough."""
+        cells = self.world.layout.objects
+        candidates = []
+        for task in self.todo:
+            now = manhattan(view.person_cell, cells[task])
+            before = manhattan(view.person_previous_cell, cells[task])
+            if now < before and now <= self.threshold:
+                candidates.append((now, task))
+        if not candidates:
+            self.note = "no object close enough yet"
+            return None
+        inferred = min(candidates)[1]
+        if self.world.arranged:
+            self.todo.remove(inferred)
+            task = self.after_in_order(inferred)
+        else:
+            task = self.nearest(exclude=inferred)
+        self.note = f"person heads for {inferred}; picks {task}"
+        return self.select(task)
+
+
+class AteRobot(Robot):
+    """Thinks with ATE-POMDP policies through Algorithm 5 (SPEC §7 ATE-POMDP (D) and (S)).
+
+    Each think step it acts on the policy at its current belief. ``wait`` observes the
+    person's move of this step (none when the person thinks, warns or idles: the belief
+    stays). D: ``human_X`` removes X from its list and, in the same step, selects the
+    nearest task of its list (random order) or the next one after X in the order
+    (arranged); its next model is X's perspective. S: ``assist_X`` selects X; the person's
+    next perspective is the most likely task of the final belief, which also leaves its
+    list. Initial beliefs (``b_partial`` with the person's progress, or ``b_full``) are
+    restricted to the tasks still in its list. An impossible observation means the person
+    is not where the model assumes: it re-initialises with the model of the person's true
+    perspective (a *reset*), admitting the task it inferred last again. After a collision it
+    picks again (nearest / next in order) in the warning step.
+
+    ``policies.get(perspective, tasks)`` returns ``(AteModel, policy)``: the models are one
+    per perspective for D and keyed by (perspective, remaining tasks) for S.
+    """
+
+    def __init__(self, name: str, policies: object, belief: str = "partial") -> None:
+        super().__init__(name)
+        if belief not in ("partial", "full"):
+            raise ValueError(f"belief must be 'partial' or 'full', not {belief!r}")
+        self.policies = policies
+        self.belief_kind = belief
+        self.variant: str = getattr(policies, "variant", "D")
+
+    def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
+        """Start from the person's start perspective (both start on the same cell)."""
+        super().begin(world, body, rng)
+        self.perspective = body.place
+        self.model: AteModel | None = None
+        self.policy: object | None = None
+        self.b: np.ndarray | None = None
+        self.inferred: str | None = None  # the person's task it inferred last
+        self.repick = False
+
+    def warned(self, task: str, view: View) -> None:
+        """Pick again (without inference) in the warning step."""
+        self.repick = True
+
+    def think(self, view: View) -> str | None:
+        """One step of Algorithm 5 inside the robot's thinking component."""
+        if self.repick:
+            self.repick = False
+            return self._pick(self.inferred, "after the warning")
+        if self.b is None and not self._initialise(view, self.perspective, reset=False):
+            return self._pick(self.inferred, "no model fits")
+        assert self.model is not None and self.b is not None
+        action = int(self.policy.action(self.b))  # type: ignore[attr-defined]
+        if action == AteModel.WAIT:
+            if view.observation is None:
+                self.note = f"wait (nothing to see); {self._describe()}"
+                return None
+            try:
+                self.b = self._update(view.observation)
+                self.note = f"wait, saw {view.observation}; {self._describe()}"
+            except ImpossibleObservation:
+                self.resets += 1
+                if self._initialise(view, view.person_place, reset=True):
+                    self._observe_after_reset(view)
+                else:
+                    self.note = f"reset to {view.person_place}: no model fits; waits"
+            return None
+        task = self.model.task_of(action)
+        assert task is not None
+        name = self.model.pomdp.actions[action]
+        if self.variant == "D":
+            if task in self.todo:
+                self.todo.remove(task)
+            self.inferred = task
+            self.perspective = task
+            self.b = None
+            return self._pick(task, f"{name}")
+        person = self._most_likely()
+        if person in self.todo:
+            self.todo.remove(person)
+        self.inferred = person
+        self.perspective = person
+        self.b = None
+        self.note = f"{name}: does {task}, person likely on {person}"
+        return self.select(task)
+
+    def _pick(self, inferred: str | None, why: str) -> str | None:
+        """Select a task from the list: nearest (random order) or next in order after X."""
+        if self.world.arranged and inferred is not None:
+            task = self.after_in_order(inferred)
+        else:
+            task = self.nearest()
+        self.note = f"{why}; picks {task}"
+        return self.select(task)
+
+    def _initialise(self, view: View, perspective: str, reset: bool) -> bool:
+        """Load the perspective's model and the initial belief; False when nothing fits."""
+        available = set(self.todo)
+        if reset and self.inferred is not None:
+            available.add(self.inferred)
+        available.discard(perspective)
+        tasks = sorted(available & set(self.world.behaviours.layout.tasks))
+        if not tasks:
+            self.b = None
+            return False
+        if self.variant == "S":
+            self.model, self.policy = self.policies.get(perspective, tasks)  # type: ignore[attr-defined]
+        else:
+            self.model, self.policy = self.policies.get(perspective)  # type: ignore[attr-defined]
+        self.perspective = perspective
+        # a reset happens after the person's move: start from before it, then observe it
+        k = view.person_k
+        try:
+            if self.belief_kind == "partial":
+                self.b = b_partial(self.model, k, tasks)
+            else:
+                self.b = b_full(self.model, tasks)
+        except BeliefError:
+            self.b = None
+            return False
+        return True
+
+    def _observe_after_reset(self, view: View) -> None:
+        """Feed this step's observation to the re-initialised belief."""
+        assert self.model is not None and self.b is not None and view.observation is not None
+        try:
+            self.b = self._update(view.observation)
+            self.note = f"reset to {self.perspective}, saw {view.observation}; {self._describe()}"
+        except ImpossibleObservation:
+            self.b = None
+            self.note = f"reset to {view.person_place}: {view.observation} fits no trajectory"
+
+    def _update(self, observation: str) -> np.ndarray:
+        """The belief after ``wait`` and the person's move; a move the model never emits
+        (no trajectory of this perspective uses it) is impossible too."""
+        assert self.model is not None and self.b is not None
+        pomdp = self.model.pomdp
+        if observation not in pomdp.observations:
+            raise ImpossibleObservation("wait", observation, self.b)
+        return DiscreteUpdater(pomdp).update(self.b, AteModel.WAIT, observation)
+
+    def _most_likely(self) -> str:
+        """The task whose trajectory holds the most belief (ties by name)."""
+        assert self.model is not None and self.b is not None
+        mass: dict[str, float] = {}
+        for t in self.model.trajectories:
+            states = [self.model.state(t.task, k) for k in range(len(t) + 1)]
+            mass[t.task] = float(self.b[states].sum())
+        return min(mass, key=lambda task: (-round(mass[task], 12), task))
+
+    def _describe(self) -> str:
+        """The belief's support, for the trace."""
+        assert self.model is not None and self.b is not None
+        shown = support(self.b, self.model.pomdp.states)
+        text = " ".join(f"{s}:{p:.2f}" for s, p in list(shown.items())[:6])
+        more = f" (+{len(shown) - 6})" if len(shown) > 6 else ""
+        return f"b[{self.perspective}] {text}{more}"

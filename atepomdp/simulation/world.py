@@ -1,0 +1,120 @@
+"""The shared state of one HRC episode (SPEC §7): tasks, claims, completions, order, bodies.
+
+The world is the ground truth the loop keeps. Teammates read it through a `View`, and
+each promises to use only what it could know: a person sees every claim and completion
+(the shared list, and the robot announces its task); a robot sees only its own list, the
+person's moves and cell, and the warnings it gets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from atepomdp.behaviours import Behaviours, Trajectory
+from atepomdp.errors import AtepomdpError
+from atepomdp.gridworld import Cell, Move
+from atepomdp.layouts import Layout
+
+
+class SimulationError(AtepomdpError):
+    """A simulation that cannot be run as asked (unknown team, S with arranged order, ...)."""
+
+
+@dataclass
+class Body:
+    """The acting component's state, the same for people and robots: where and doing what."""
+
+    name: str
+    cell: Cell
+    place: str  # the perspective it stands on: a start, or the object it collected last
+    task: str | None = None
+    trajectory: Trajectory | None = None
+    progress: int = 0  # moves of the trajectory already executed
+
+    @property
+    def busy(self) -> bool:
+        """Whether it holds a task (and so acts this step)."""
+        return self.task is not None
+
+
+@dataclass(frozen=True)
+class View:
+    """What a teammate is shown at its turn in step t (the person has already moved).
+
+    ``observation`` is the person's move label this step, None when the person thought,
+    warned or idled. ``person_place`` and ``person_k`` are where the person's current
+    trajectory started and how many of its moves were done before this step (the robot's
+    "counting time steps" of b_partial, and the true perspective a reset re-initialises to).
+    """
+
+    t: int
+    world: World
+    me: Body
+    observation: str | None
+    person_cell: Cell
+    person_previous_cell: Cell
+    person_place: str
+    person_k: int
+
+
+class World:
+    """Tasks of one episode: who completed what, who claimed what, and the episode's order."""
+
+    def __init__(
+        self, layout: Layout, behaviours: Behaviours, order: list[str], arranged: bool
+    ) -> None:
+        self.layout = layout
+        self.behaviours = behaviours
+        self.tasks = list(layout.tasks)
+        self.order = list(order)
+        self.arranged = arranged
+        self.completed: dict[str, str] = {}  # task -> who completed it
+        self.claims: dict[str, str] = {}  # task -> who is doing it
+
+    def free(self) -> list[str]:
+        """Tasks neither completed nor claimed, in name order."""
+        return [t for t in self.tasks if t not in self.completed and t not in self.claims]
+
+    def next_in_order(self) -> str | None:
+        """The first task of the episode's order that is neither completed nor claimed."""
+        return next(
+            (t for t in self.order if t not in self.completed and t not in self.claims), None
+        )
+
+    def collision(self, task: str) -> str | None:
+        """Why selecting ``task`` now is a collision (SPEC §7), or None when it is fine."""
+        if task in self.completed:
+            return "completed"
+        if task in self.claims:
+            return f"claimed by {self.claims[task]}"
+        if self.arranged and task != self.next_in_order():
+            return f"out of order (next is {self.next_in_order()})"
+        return None
+
+    def claim(self, body: Body, task: str) -> None:
+        """``body`` takes ``task``: its trajectory from where it stands starts."""
+        self.claims[task] = body.name
+        body.task = task
+        body.trajectory = self.behaviours.of(body.place, task)
+        body.progress = 0
+
+    def act(self, body: Body) -> Move:
+        """One move of ``body``'s trajectory; `collect` completes the task."""
+        assert body.trajectory is not None and body.task is not None
+        trajectory = body.trajectory
+        move = trajectory.moves[body.progress]
+        body.progress += 1
+        if body.progress < len(trajectory):
+            body.cell = trajectory.cells[body.progress]
+        if move == Move.COLLECT:
+            body.cell = trajectory.end
+            self.completed[body.task] = body.name
+            del self.claims[body.task]
+            body.place = body.task
+            body.task, body.trajectory, body.progress = None, None, 0
+        return move
+
+    @property
+    def done(self) -> bool:
+        """Whether every task is completed (the episode's end)."""
+        return len(self.completed) == len(self.tasks)
