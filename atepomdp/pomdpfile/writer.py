@@ -107,7 +107,7 @@ def _probability_lines(
         return _matrix_lines(kind, "*", X[0], np.ones(n_r, dtype=bool), rows, columns)
     shared = np.all(np.equal(X, X[:1]), axis=(0, 2))
     for r in np.flatnonzero(shared):
-        lines.extend(_row_lines(kind, "*", rows[r], X[0, r], columns, np.zeros(0, dtype=int)))
+        lines.extend(_row_lines(kind, "*", rows[r], X[0, r], columns, np.flatnonzero(X[0, r])))
     for a, action in enumerate(actions):
         lines.extend(_matrix_lines(kind, action, X[a], ~shared, rows, columns))
     return lines
@@ -130,17 +130,19 @@ def _matrix_lines(
     wild = np.flatnonzero(constant) if emit.sum() > 1 else np.zeros(0, dtype=int)
     for c in wild:
         lines.append(f"{kind}: {label} : * : {columns[c]} {fixed(M[0, c])}")
-    for r in np.flatnonzero(emit):
-        lines.extend(_row_lines(kind, label, rows[r], M[r], columns, wild))
+    todo = (M != 0) & emit[:, None]
+    todo[:, wild] = False
+    counts = todo.sum(axis=1)
+    for r in np.flatnonzero(counts):
+        lines.extend(_row_lines(kind, label, rows[r], M[r], columns, np.flatnonzero(todo[r])))
     return lines
 
 
 def _row_lines(
-    kind: str, label: str, row_name: str, row: np.ndarray, columns: list[str], covered: np.ndarray
+    kind: str, label: str, row_name: str, row: np.ndarray, columns: list[str], todo: np.ndarray
 ) -> list[str]:
-    """One row's entries not covered by a ``*`` line: single entries, or the whole row."""
-    todo = np.flatnonzero(row)
-    todo = todo[~np.isin(todo, covered)]
+    """One row's entries ``todo`` (those no ``*`` line covers): single entries, or the
+    whole row when there are many."""
     if len(todo) > ROW_FORM_AFTER:
         return [f"{kind}: {label} : {row_name}", _numbers_wrapped(row)]
     return [f"{kind}: {label} : {row_name} : {columns[c]} {fixed(row[c])}" for c in todo]
