@@ -3,6 +3,7 @@ files, its value of the immediate reward, and hand-computed arrays."""
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -12,7 +13,11 @@ import pytest
 from atepomdp.pomdpfile import PomdpSyntaxError, parse_pomdp, read_pomdp
 from atepomdp.solver.files import read_alpha
 
-REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference"
+# the same place as the `reference_dir` fixture (parametrisation needs it at import time)
+REFERENCE = (
+    Path(os.environ.get("ATEPOMDP_SHARED", Path(__file__).resolve().parents[2] / "shared"))
+    / "reference"
+)
 PROBLEMS = sorted((REFERENCE / "problems").glob("*.POMDP"))
 MALFORMED = sorted((REFERENCE / "malformed").glob("*.POMDP"))
 

@@ -105,6 +105,7 @@ class _Parser:
         self.names: dict[str, list[str] | None] = {}
         self.counts: dict[str, int] = {}
         self.declared_at: dict[str, list[int]] = {}
+        self.maps: dict[str, dict[str, int]] = {}
 
     # -- scanning ------------------------------------------------------------------
 
@@ -329,11 +330,10 @@ class _Parser:
         raise AssertionError  # unreachable
 
     def _index(self, kind: str, name: str) -> int:
-        """Position of a declared name (KeyError when undeclared), via a cached map."""
-        cache = self.__dict__.setdefault("_maps", {})
-        if kind not in cache:
-            cache[kind] = {n: k for k, n in enumerate(self.names[kind] or [])}
-        return cache[kind][name]
+        """Position of a declared name (KeyError when undeclared), via a map built once."""
+        if kind not in self.maps:
+            self.maps[kind] = {n: k for k, n in enumerate(self.names[kind] or [])}
+        return self.maps[kind][name]
 
     def _prob(self, what: str = "a probability", check: bool = True) -> tuple[float, int]:
         """An unsigned number: a probability (in [0, 1] when ``check``) or the discount."""
