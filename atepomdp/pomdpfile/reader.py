@@ -35,19 +35,14 @@ from pathlib import Path
 import numpy as np
 
 from atepomdp.errors import LocatedError
-from atepomdp.model import PROB_TOLERANCE, TabularPOMDP
+from atepomdp.model import PROB_TOLERANCE, RESERVED_WORDS, TabularPOMDP
 
 
 class PomdpSyntaxError(LocatedError):
     """A ``.POMDP`` file the grammar or the probability rules reject, located in the file."""
 
 
-_KEYWORDS = frozenset(
-    {
-        "discount", "values", "states", "actions", "observations", "T", "O", "R",
-        "uniform", "identity", "reward", "cost", "start", "include", "exclude", "reset",
-    }
-)  # fmt: skip
+_KEYWORDS = RESERVED_WORDS  # the lexer reads these as keywords, never as names
 _PREAMBLE = ("discount", "values", "states", "actions", "observations")
 
 _TOKEN = re.compile(
