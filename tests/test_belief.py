@@ -172,3 +172,33 @@ def test_b_partial_leaves_out_trajectories_already_finished():
         b_partial(m, 5)
     with pytest.raises(BeliefError):
         b_partial(m, 0, available=[])
+
+
+def test_figure_traces_hold_for_the_ate_builders_model():
+    """The same X, Y, Z built by atepomdp.ate gives the same narrowing (figs 4.1 and 4.2)."""
+    from atepomdp.ate import ate_model_from_trajectories
+    from atepomdp.behaviours import Trajectory
+    from atepomdp.gridworld import Move, step
+
+    trajectories = []
+    for task, labels in FIG_3_3.items():
+        moves = tuple(Move.parse(label) for label in labels)
+        cells = [(10, 10)]
+        for move in moves[:-1]:
+            cells.append(step(cells[-1], move, 21, 21))
+        trajectories.append(Trajectory("P", task, moves, tuple(cells)))
+    model = ate_model_from_trajectories(trajectories, "P", "D")
+    assert len(model.pomdp.states) == 25
+    up = DiscreteUpdater(model.pomdp)
+    b = b_partial(model, 1)
+    sizes = []
+    for z in ["up", "right", "down"]:
+        b = up.update(b, "wait", z)
+        sizes.append(np.count_nonzero(b))
+    assert sizes == [3, 2, 1] and b[model.state("X", 4)] == pytest.approx(1.0)
+    b = b_full(model)
+    sizes = [np.count_nonzero(b)]
+    for z in ["up", "right", "down", "right"]:
+        b = up.update(b, "wait", z)
+        sizes.append(np.count_nonzero(b))
+    assert sizes == [24, 7, 4, 2, 1] and b[model.state("X", 5)] == pytest.approx(1.0)

@@ -109,6 +109,7 @@ def run_episode(
     collisions = 0
     total = 0
     for t in range(1, MAX_STEPS + 1):
+        world.t = t
         lines: list[str] = []
         previous = person.body.cell
         before = (person.body.trajectory, person.body.progress)
@@ -128,6 +129,7 @@ def run_episode(
                 kind, what, collided = _turn_of_robot(world, robot, view, done_by)
                 counts[robot.name][kind] += 1
                 if collided:
+                    world.events.append((t, robot.name, "collision", collided))
                     collisions += 1
                     warning[person.name] += collision_cost
                     robot.warned(collided, view)

@@ -175,8 +175,8 @@ class AteRobot(Robot):
     list. Initial beliefs (``b_partial`` with the person's progress, or ``b_full``) are
     restricted to the tasks still in its list. An impossible observation means the person
     is not where the model assumes: it re-initialises with the model of the person's true
-    perspective (a *reset*), admitting the task it inferred last again. After a collision it
-    picks again (nearest / next in order) in the warning step.
+    perspective (a *reset*), its belief then over every task it has not done itself. After a
+    collision it picks again (nearest / next in order) in the warning step.
 
     ``policies.get(perspective, tasks)`` returns ``(AteModel, policy)``: the models are one
     per perspective for D and keyed by (perspective, remaining tasks) for S.
@@ -199,10 +199,21 @@ class AteRobot(Robot):
         self.b: np.ndarray | None = None
         self.inferred: str | None = None  # the person's task it inferred last
         self.repick = False
+        self.own: set[str] = set()  # tasks it selected that did not collide
+        self.seen = 0  # observations since the belief was (re-)initialised
+        # (t, task action's task, the person's task it infers, that task's mass, seen)
+        self.indications: list[tuple[int, str, str, float, int]] = []
 
     def warned(self, task: str, view: View) -> None:
         """Pick again (without inference) in the warning step."""
+        self.own.discard(task)
         self.repick = True
+
+    def select(self, task: str | None) -> str | None:
+        """Take ``task`` off its list; it is its own unless a warning says otherwise."""
+        if task is not None:
+            self.own.add(task)
+        return super().select(task)
 
     def think(self, view: View) -> str | None:
         """One step of Algorithm 5 inside the robot's thinking component."""
@@ -219,6 +230,7 @@ class AteRobot(Robot):
                 return None
             try:
                 self.b = self._update(view.observation)
+                self.seen += 1
                 self.note = f"wait, saw {view.observation}; {self._describe()}"
             except ImpossibleObservation:
                 self.resets += 1
@@ -230,6 +242,9 @@ class AteRobot(Robot):
         task = self.model.task_of(action)
         assert task is not None
         name = self.model.pomdp.actions[action]
+        mass = self._mass()
+        person = task if self.variant == "D" else self._most_likely()
+        self.indications.append((view.t, task, person, mass[person], self.seen))
         if self.variant == "D":
             if task in self.todo:
                 self.todo.remove(task)
@@ -237,7 +252,6 @@ class AteRobot(Robot):
             self.perspective = task
             self.b = None
             return self._pick(task, f"{name}")
-        person = self._most_likely()
         if person in self.todo:
             self.todo.remove(person)
         self.inferred = person
@@ -256,11 +270,15 @@ class AteRobot(Robot):
         return self.select(task)
 
     def _initialise(self, view: View, perspective: str, reset: bool) -> bool:
-        """Load the perspective's model and the initial belief; False when nothing fits."""
-        available = set(self.todo)
-        if reset and self.inferred is not None:
-            available.add(self.inferred)
+        """Load the perspective's model and the initial belief; False when nothing fits.
+
+        A normal start restricts the belief to its list; a reset to every task it has not
+        done itself (its list may have lost the person's task to a wrong inference or a
+        collision).
+        """
+        available = set(self.world.tasks) - self.own if reset else set(self.todo)
         available.discard(perspective)
+        self.seen = 0
         tasks = sorted(available & set(self.world.behaviours.layout.tasks))
         if not tasks:
             self.b = None
@@ -287,6 +305,7 @@ class AteRobot(Robot):
         assert self.model is not None and self.b is not None and view.observation is not None
         try:
             self.b = self._update(view.observation)
+            self.seen = 1
             self.note = f"reset to {self.perspective}, saw {view.observation}; {self._describe()}"
         except ImpossibleObservation:
             self.b = None
@@ -301,13 +320,18 @@ class AteRobot(Robot):
             raise ImpossibleObservation("wait", observation, self.b)
         return DiscreteUpdater(pomdp).update(self.b, AteModel.WAIT, observation)
 
-    def _most_likely(self) -> str:
-        """The task whose trajectory holds the most belief (ties by name)."""
+    def _mass(self) -> dict[str, float]:
+        """The belief held by each task's trajectory."""
         assert self.model is not None and self.b is not None
         mass: dict[str, float] = {}
         for t in self.model.trajectories:
             states = [self.model.state(t.task, k) for k in range(len(t) + 1)]
             mass[t.task] = float(self.b[states].sum())
+        return mass
+
+    def _most_likely(self) -> str:
+        """The task whose trajectory holds the most belief (ties by name)."""
+        mass = self._mass()
         return min(mass, key=lambda task: (-round(mass[task], 12), task))
 
     def _describe(self) -> str:

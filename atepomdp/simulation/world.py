@@ -70,6 +70,10 @@ class World:
         self.arranged = arranged
         self.completed: dict[str, str] = {}  # task -> who completed it
         self.claims: dict[str, str] = {}  # task -> who is doing it
+        self.t = 0  # the current step, set by the loop
+        self.events: list[
+            tuple[int, str, str, str]
+        ] = []  # (t, who, claim|complete|collision, task)
 
     def free(self) -> list[str]:
         """Tasks neither completed nor claimed, in name order."""
@@ -94,6 +98,7 @@ class World:
     def claim(self, body: Body, task: str) -> None:
         """``body`` takes ``task``: its trajectory from where it stands starts."""
         self.claims[task] = body.name
+        self.events.append((self.t, body.name, "claim", task))
         body.task = task
         body.trajectory = self.behaviours.of(body.place, task)
         body.progress = 0
@@ -110,6 +115,7 @@ class World:
             body.cell = trajectory.end
             self.completed[body.task] = body.name
             del self.claims[body.task]
+            self.events.append((self.t, body.name, "complete", body.task))
             body.place = body.task
             body.task, body.trajectory, body.progress = None, None, 0
         return move

@@ -1,0 +1,132 @@
+"""The ATE-POMDP robots with policies solved by the vendored pomdp-solve, on Sample only.
+
+The models are solved once per test session (exact incprune, horizon = longest trajectory
++ 2) into a temporary cache, or into $ATEPOMDP_CACHE when it is set, so a developer's
+later runs reuse them.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from atepomdp import layouts
+from atepomdp.behaviours import learn_behaviours
+from atepomdp.simulation import simulate
+from atepomdp.simulation.hrc import make_team, run_episode
+from atepomdp.simulation.policies import AtePolicies, incprune
+from atepomdp.simulation.world import World
+
+
+@pytest.fixture(scope="module")
+def sample():
+    layout = layouts.load("sample")
+    return layout, learn_behaviours(layout)
+
+
+@pytest.fixture(scope="module")
+def banks(sample, solver_binary, tmp_path_factory):
+    """One solved-policy bank per variant, shared by every test of this module."""
+    _, behaviours = sample
+    cache = os.environ.get("ATEPOMDP_CACHE") or tmp_path_factory.mktemp("solutions")
+    solve = incprune(cache=cache, binary=str(solver_binary))
+    return {v: AtePolicies(behaviours, v, solve=solve) for v in ("D", "S")}
+
+
+def _episode(sample, banks, team_name, belief, order, episode, seed=0):
+    layout, behaviours = sample
+    team = make_team(team_name, behaviours, belief, policies=lambda v: banks[v])
+    setup = np.random.default_rng([seed, episode, 0])
+    world = World(
+        layout,
+        behaviours,
+        [str(x) for x in setup.permutation(layout.tasks)],
+        arranged=order == "arranged",
+    )
+    rows = run_episode(world, team, "H", np.random.default_rng([seed, episode, 1]))
+    return world, team[1], rows
+
+
+def _person_task_before(events, t):
+    claims = [
+        task
+        for (when, who, kind, task) in events
+        if who == "human" and kind == "claim" and when < t
+    ]
+    return claims[-1] if claims else None
+
+
+@pytest.mark.parametrize("order", ["random", "arranged"])
+def test_d_partial_indicates_only_when_certain_and_is_never_wrong(sample, banks, order):
+    layout, _ = sample
+    for episode in range(20):
+        world, robot, _rows = _episode(sample, banks, "ate-d", "partial", order, episode)
+        assert sorted(world.completed) == layout.tasks
+        assert robot.indications
+        for t, task, _, mass, seen in robot.indications:
+            assert mass == pytest.approx(1.0)  # SPEC §5: with the defaults D indicates when certain
+            if seen:
+                assert task == _person_task_before(world.events, t)
+        if order == "random":
+            # its only collisions are races: the person claimed that task in that very step
+            for t, _who, kind, task in world.events:
+                if kind == "collision":
+                    assert (t, "human", "claim", task) in world.events
+
+
+@pytest.mark.parametrize(
+    ("team", "belief", "order"),
+    [
+        ("ate-d", "full", "random"),
+        ("ate-d", "full", "arranged"),
+        ("ate-s", "partial", "random"),
+        ("ate-s", "full", "random"),
+    ],
+)
+def test_ate_teams_complete_every_task_exactly_once(sample, banks, team, belief, order):
+    layout, behaviours = sample
+    frame = simulate(
+        layout,
+        team=team,
+        belief=belief,
+        order=order,
+        episodes=12,
+        behaviours=behaviours,
+        policies=lambda v: banks[v],
+    )
+    for _, episode in frame.groupby("episode"):
+        done = [t for c in episode["completed"] if c for t in c.split(",")]
+        assert sorted(done) == layout.tasks
+    assert (frame.loc[frame["teammate"] == "robot", "tasks"] > 0).any()
+
+
+def test_s_policy_assists_before_d_indicates(sample, banks):
+    """S needs only to rule a task out, D to single one in: S never thinks longer here."""
+    _layout, _behaviours = sample
+    s_first, d_first = [], []
+    for episode in range(10):
+        _, s_robot, _ = _episode(sample, banks, "ate-s", "partial", "random", episode)
+        _, d_robot, _ = _episode(sample, banks, "ate-d", "partial", "random", episode)
+        s_first.append(s_robot.indications[0][0])
+        d_first.append(d_robot.indications[0][0])
+    assert all(s <= d for s, d in zip(s_first, d_first, strict=True))
+    assert sum(s_first) < sum(d_first)
+
+
+def test_ate_runs_are_reproducible(sample, banks):
+    layout, behaviours = sample
+    runs = [
+        simulate(
+            layout,
+            team="ate-d",
+            belief="full",
+            episodes=6,
+            seed=3,
+            behaviours=behaviours,
+            policies=lambda v: banks[v],
+        ).to_csv(index=False)
+        for _ in range(2)
+    ]
+    assert runs[0] == runs[1]
