@@ -103,19 +103,20 @@ def draw_layout(
     ax.set_yticks([])
     for spine in ax.spines.values():
         spine.set_visible(False)
-    for r in range(layout.n_rows):
-        for c in range(layout.n_cols):
-            ax.add_patch(
-                Rectangle(
-                    (c - 0.5, r - 0.5),
-                    1,
-                    1,
-                    facecolor=CELL_COLOUR,
-                    edgecolor=LINE_COLOUR,
-                    linewidth=1.0,
-                    zorder=0,
-                )
-            )
+    ax.add_patch(
+        Rectangle(
+            (-0.5, -0.5),
+            layout.n_cols,
+            layout.n_rows,
+            facecolor=CELL_COLOUR,
+            edgecolor=LINE_COLOUR,
+            linewidth=1.0,
+            zorder=0,
+        )
+    )
+    lines = dict(colors=LINE_COLOUR, linewidth=1.0, zorder=0.5)
+    ax.vlines([c - 0.5 for c in range(1, layout.n_cols)], -0.5, layout.n_rows - 0.5, **lines)
+    ax.hlines([r - 0.5 for r in range(1, layout.n_rows)], -0.5, layout.n_cols - 0.5, **lines)
     marked = [(name, cell, OBJECT_COLOUR) for name, cell in layout.objects.items()]
     marked += [
         (name, cell, START_COLOUR)
