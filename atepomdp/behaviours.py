@@ -189,37 +189,48 @@ def q_learning(
     n_cells, n_moves = n_rows * n_cols, len(Move)
     k = len(starts)
     rng = np.random.default_rng(config.seed)
-    nxt = transition_table(n_rows, n_cols)  # (cells, moves) -> next cell
-    order = np.array([int(m) for m in config.order()])  # column j of Qo is move order[j]
+    # Internally column j is move order[j] (preference order), so a plain argmax breaks
+    # exact ties by preference; Q is flat, row `problem * n_cells + cell`.
+    order = np.array([int(m) for m in config.order()])
+    nxt = transition_table(n_rows, n_cols)[:, order]  # (cell, column) -> next cell
+    collect = int(np.flatnonzero(order == int(Move.COLLECT))[0])
+    base = np.arange(k) * n_cells
     start = np.asarray(starts, dtype=np.int64)
     goal = np.asarray(goals, dtype=np.int64)
-    rows = np.arange(k)
     max_steps = config.max_steps or 4 * n_cells
-    q = np.full((k, n_cells, n_moves), float(config.q_init))
+    q = np.full((k * n_cells, n_moves), float(config.q_init))
+    alpha, keep = config.alpha, 1 - config.alpha
     state = start.copy()
     episode = np.zeros(k, dtype=np.int64)
     steps = np.zeros(k, dtype=np.int64)
     active = np.ones(k, dtype=bool)
-    collect = int(Move.COLLECT)
+    block, t = 256, 256
     while active.any():
-        explore = rng.random(k) < config.epsilon
-        random_move = rng.integers(0, n_moves, size=k)
-        greedy_move = order[np.argmax(q[rows, state][:, order], axis=1)]
-        move = np.where(explore, random_move, greedy_move)
+        if t == block:  # draw the ε-greedy coins in blocks: fewer calls, same stream
+            explore_draws = rng.random((block, k)) < config.epsilon
+            random_draws = rng.integers(0, n_moves, size=(block, k))
+            t = 0
+        row = base + state
+        values = q[row]
+        move = np.where(explore_draws[t], random_draws[t], values.argmax(axis=1))
+        t += 1
         done = (move == collect) & (state == goal)
-        reward = np.where(done, config.goal_reward, config.step_reward)
         after = nxt[state, move]
-        future = np.where(done, 0.0, q[rows, after].max(axis=1))
-        old = q[rows, state, move]
-        new = (1 - config.alpha) * old + config.alpha * (reward + config.gamma * future)
-        q[rows, state, move] = np.where(active, new, old)
+        future = q[base + after].max(axis=1)
+        target = np.where(done, config.goal_reward, config.step_reward + config.gamma * future)
+        old = values[np.arange(k), move]
+        # (1 - α) Q + α target, exactly the target when α = 1 (so equal paths tie exactly)
+        new = keep * old + alpha * target
+        q[row[active], move[active]] = new[active]
         steps += 1
         over = done | (steps >= max_steps)
         episode += over & active
         state = np.where(over, start, after)
-        steps = np.where(over, 0, steps)
+        steps[over] = 0
         active = episode < config.episodes
-    return q
+    out = np.empty((k, n_cells, n_moves))
+    out[:, :, order] = q.reshape(k, n_cells, n_moves)
+    return out
 
 
 @functools.lru_cache(maxsize=16)
