@@ -2,7 +2,9 @@
 `manifest.json` naming each file's perspective, trajectories and state map.
 
 For S the model of each perspective holds every task from there (the online phase
-builds the models of fewer remaining tasks on demand).
+builds the models of fewer remaining tasks on demand). `--full` writes instead the one
+model holding every perspective's trajectories (`LAYOUT-V-full.POMDP`);
+`--location-observations` makes the observations (move, cell) pairs (files end `-loc`).
 """
 
 from __future__ import annotations
@@ -50,10 +52,28 @@ def _layout(ctx: click.Context, param: click.Parameter, value: str):
     show_default=True,
     help="Seed of the Q-learning that learns the person's trajectories.",
 )
+@click.option(
+    "--full",
+    is_flag=True,
+    help="One model holding the trajectories of every perspective instead of one each.",
+)
+@click.option(
+    "--location-observations",
+    is_flag=True,
+    help="Observe (move, cell the person then stands in) instead of the move alone.",
+)
 @click.pass_context
-def command(ctx: click.Context, layout, variant: str, out_dir: Path, seed: int) -> None:
+def command(
+    ctx: click.Context,
+    layout,
+    variant: str,
+    out_dir: Path,
+    seed: int,
+    full: bool,
+    location_observations: bool,
+) -> None:
     """Build the ATE-POMDP of every perspective of LAYOUT (a shipped name or a file)."""
-    from atepomdp.ate import build_ate_model
+    from atepomdp.ate import build_ate_model, build_full_ate_model
     from atepomdp.behaviours import QLearningConfig, learn_behaviours
     from atepomdp.pomdpfile import write_pomdp
     from atepomdp.solver.files import write_atomic
@@ -65,9 +85,28 @@ def command(ctx: click.Context, layout, variant: str, out_dir: Path, seed: int) 
     except OSError as exc:
         raise AtepomdpError(f"cannot create {out_dir}: {exc.strerror or exc}") from None
     models = []
-    for perspective in layout.perspectives():
-        model = build_ate_model(behaviours, perspective, variant)
-        path = out_dir / f"{layout.name}-{variant}-{perspective}.POMDP"
+    suffix = "-loc" if location_observations else ""
+    if full:
+        built = [
+            (
+                "full",
+                build_full_ate_model(
+                    behaviours, variant, location_observations=location_observations
+                ),
+            )
+        ]
+    else:
+        built = [
+            (
+                p,
+                build_ate_model(
+                    behaviours, p, variant, location_observations=location_observations
+                ),
+            )
+            for p in layout.perspectives()
+        ]
+    for perspective, model in built:
+        path = out_dir / f"{layout.name}-{variant}-{perspective}{suffix}.POMDP"
         write_pomdp(model.pomdp, path)
         models.append({"file": path.name, **model.manifest()})
         if not quiet:
@@ -81,6 +120,8 @@ def command(ctx: click.Context, layout, variant: str, out_dir: Path, seed: int) 
         "source": str(layout.source),
         "variant": variant,
         "seed": seed,
+        "full": full,
+        "location_observations": location_observations,
         "models": models,
     }
     write_atomic(out_dir / "manifest.json", json.dumps(manifest, indent=2) + "\n")
