@@ -372,3 +372,45 @@ def test_long_line_of_colons(solver_binary_asan: Path, tmp_path: Path) -> None:
     res = run_parse(solver_binary_asan, path)
     assert res.returncode == 255
     assert first_error(res.stderr).group("line") == "1"
+
+
+def test_sign_apart_from_its_number(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """The grammar's sign is a token of its own: `- 2.5` (even across a line) is -2.5."""
+    path = tmp_path / "sign.POMDP"
+    path.write_text(
+        "discount: 0.5\nvalues: reward\nstates: 1\nactions: 1\nobservations: 1\n"
+        "T: 0 identity\nO: 0 uniform\nR: 0 : 0 : 0 : 0 -\n 2.5\n"
+    )
+    res = run_parse(solver_binary_asan, path, "full")
+    assert res.returncode == 0, res.stderr
+    assert dump(res.stdout)[2][(0, 0)] == -2.5
+
+
+@pytest.mark.parametrize("path", problem_files() + malformed_files(), ids=lambda p: p.name)
+def test_agrees_with_the_python_reader(solver_binary_asan: Path, path: Path) -> None:
+    """The package's own reader (a separate implementation) accepts the same files and reads
+    the same T, O, R and start from them."""
+    from atepomdp.errors import AtepomdpError
+    from atepomdp.pomdpfile import read_pomdp
+
+    res = run_parse(solver_binary_asan, path, "full")
+    try:
+        model = read_pomdp(path)
+    except AtepomdpError:
+        assert res.returncode == 255, "the Python reader rejects it, the solver accepts it"
+        return
+    assert res.returncode == 0, res.stderr
+    a, s, z = len(model.actions), len(model.states), len(model.observations)
+    t, o, r = dump(res.stdout)
+    got_t = np.zeros((a, s, s))
+    got_o = np.zeros((a, s, z))
+    got_r = np.zeros((a, s))
+    for table, entries in ((got_t, t), (got_o, o), (got_r, r)):
+        assert len(entries) == table.size
+        for key, value in entries.items():
+            table[key] = value
+    np.testing.assert_array_equal(got_t, model.T)
+    np.testing.assert_array_equal(got_o, model.O)
+    np.testing.assert_allclose(got_r, model.R, rtol=1e-12, atol=1e-12)
+    start = next(line for line in res.stdout.splitlines()[6:] if line.startswith("start: "))
+    np.testing.assert_array_equal([float(x) for x in start.split()[1:]], model.start)
