@@ -1,0 +1,150 @@
+"""`atepomdp simulate LAYOUT --team T`: run the HRC simulation and print the summary table.
+
+The table has the metrics of tables 4.1–4.12 (mean and σ over the episodes) per teammate;
+``--csv`` writes one row per episode and teammate; ``--trace`` prints the first episode
+step by step (who thinks, who acts where, the robot's belief, each collision). The ATE
+teams solve their models with pomdp-solve once and reuse them from the on-disk cache.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from atepomdp.simulation import ATE_TEAMS, BELIEFS, ORDERS, TEAMS, format_summary, simulate, summary
+from atepomdp.simulation.world import SimulationError
+from atepomdp.solver.files import write_atomic
+
+LABELS = {
+    "none": "None",
+    "human": "Human",
+    "random": "Random",
+    "distance": "Distance",
+    "ate-d": "ATE-POMDP (D)",
+    "ate-s": "ATE-POMDP (S)",
+}
+
+
+@click.command("simulate")
+@click.argument("layout")
+@click.option(
+    "--team",
+    type=click.Choice(TEAMS),
+    default="none",
+    show_default=True,
+    help="Who works with the person.",
+)
+@click.option(
+    "--belief",
+    type=click.Choice(BELIEFS),
+    default=None,
+    help="ATE teams: initial belief b_partial or b_full (default partial).",
+)
+@click.option(
+    "--order",
+    type=click.Choice(ORDERS),
+    default="random",
+    show_default=True,
+    help="Tasks in any order, or in an arranged order per episode.",
+)
+@click.option("--episodes", type=click.IntRange(min=1), default=20, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option(
+    "--collision-cost",
+    type=click.IntRange(min=0),
+    default=1,
+    show_default=True,
+    help="Steps the person spends warning after a collision.",
+)
+@click.option(
+    "--threshold",
+    type=click.IntRange(min=0),
+    default=3,
+    show_default=True,
+    help="Distance team: how close the person must be to an object.",
+)
+@click.option(
+    "--csv",
+    "csv_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write one row per episode and teammate to this file.",
+)
+@click.option("--trace", is_flag=True, help="Print the first episode step by step.")
+@click.option(
+    "--pomdp-solve",
+    "binary",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
+)
+def command(
+    layout: str,
+    team: str,
+    belief: str | None,
+    order: str,
+    episodes: int,
+    seed: int,
+    collision_cost: int,
+    threshold: int,
+    csv_path: Path | None,
+    trace: bool,
+    binary: str | None,
+) -> None:
+    """Simulate a team on LAYOUT (a shipped name or a layout file) and summarise it."""
+    if belief is not None and team not in ATE_TEAMS:
+        raise click.UsageError(f"--belief applies to the ATE teams only, not to {team!r}")
+    if team == "ate-s" and order == "arranged":
+        raise click.UsageError(
+            "--team ate-s runs with --order random only: ATE-POMDP (S) selects tasks by its "
+            "own preference and cannot uphold an arranged order (dissertation §4.1.2)"
+        )
+    policies = None
+    if team in ATE_TEAMS:
+        from atepomdp.simulation.policies import AtePolicies, incprune
+
+        banks: dict[str, AtePolicies] = {}
+
+        def policies(variant: str) -> AtePolicies:
+            """The solved-policy bank of the team's variant (solved through the cache)."""
+            if variant not in banks:
+                banks[variant] = AtePolicies(behaviours, variant, solve=incprune(binary=binary))
+            return banks[variant]
+
+    from atepomdp import layouts
+    from atepomdp.behaviours import learn_behaviours
+
+    chosen = layouts.load(layout)
+    behaviours = learn_behaviours(chosen)
+    lines: list[str] | None = [] if trace else None
+    try:
+        frame = simulate(
+            chosen,
+            team=team,
+            belief=belief,
+            order=order,
+            episodes=episodes,
+            seed=seed,
+            collision_cost=collision_cost,
+            threshold=threshold,
+            behaviours=behaviours,
+            policies=policies,
+            trace=lines,
+        )
+    except SimulationError as exc:
+        raise click.UsageError(str(exc)) from None
+    if lines:
+        click.echo("\n".join(lines))
+        click.echo()
+    label = LABELS[team]
+    if team in ATE_TEAMS:
+        label += f" b_{frame['belief'].iloc[0]}"
+    title = (
+        f"{chosen.name}, {order} order, {label}: {episodes} episodes, seed {seed}, "
+        f"collision cost {collision_cost}"
+    )
+    click.echo(format_summary(summary(frame), title))
+    if csv_path is not None:
+        write_atomic(csv_path, frame.to_csv(index=False))
+        click.echo(f"wrote {csv_path} ({len(frame)} rows)")

@@ -1,0 +1,186 @@
+"""`atepomdp trace LAYOUT --perspective P --task X`: Algorithm 5 on one model, belief by belief.
+
+The person does task X from perspective P; the robot starts with ``b_partial`` (the states
+k actions into every trajectory) or ``b_full`` (every non-terminal state) and follows the
+solved policy of P's ATE-POMDP (``--no-policy``: it waits until the trajectory ends, no
+solver needed). After each observation it prints the belief's support; ``--png`` draws
+one panel per step with a bar per trajectory state (the dissertation's figures 4.1/4.2).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import click
+import numpy as np
+
+from atepomdp.belief import b_full, b_partial, support
+from atepomdp.stepthrough import Step, stepthrough
+
+
+class _WaitUntilDone:
+    """The policy of ``--no-policy``: always ``wait``."""
+
+    def action(self, b: np.ndarray) -> int:
+        """Wait."""
+        return 0
+
+
+@click.command("trace")
+@click.argument("layout")
+@click.option(
+    "--perspective",
+    "-p",
+    default=None,
+    help="Where the person stands (a start or an object; default: the first start).",
+)
+@click.option("--task", "-t", required=True, help="The object the person goes for.")
+@click.option(
+    "--belief",
+    type=click.Choice(["partial", "full"]),
+    default="partial",
+    show_default=True,
+    help="The robot's initial belief.",
+)
+@click.option(
+    "--k",
+    "k",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Moves the person has made already when the robot starts.",
+)
+@click.option("--variant", type=click.Choice(["D", "S"]), default="D", show_default=True)
+@click.option(
+    "--policy/--no-policy",
+    default=True,
+    show_default=True,
+    help="Follow the solved policy, or just wait until the trajectory ends.",
+)
+@click.option(
+    "--png",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Draw the beliefs, one panel per step.",
+)
+@click.option(
+    "--pomdp-solve",
+    "binary",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
+)
+def command(
+    layout: str,
+    perspective: str | None,
+    task: str,
+    belief: str,
+    k: int,
+    variant: str,
+    policy: bool,
+    png: Path | None,
+    binary: str | None,
+) -> None:
+    """Trace the belief of P's ATE-POMDP while the person does TASK."""
+    from atepomdp import layouts
+    from atepomdp.ate import build_ate_model
+    from atepomdp.behaviours import learn_behaviours
+
+    chosen = layouts.load(layout)
+    perspective = perspective or chosen.start_names[0]
+    behaviours = learn_behaviours(chosen)
+    model = build_ate_model(behaviours, perspective, variant)
+    if task not in model.tasks:
+        raise click.BadParameter(
+            f"{task!r} is not a task from {perspective} (tasks: {', '.join(model.tasks)})",
+            param_hint="--task",
+        )
+    length = len(behaviours.of(perspective, task))
+    if k > length:
+        raise click.BadParameter(
+            f"the trajectory {perspective}->{task} has {length} moves", param_hint="--k"
+        )
+    b0 = b_partial(model, k) if belief == "partial" else b_full(model)
+    if policy:
+        from atepomdp.simulation.policies import incprune
+
+        chooser = incprune(binary=binary)(model)
+    else:
+        chooser = _WaitUntilDone()
+    steps = list(
+        stepthrough(model.pomdp, chooser, b0, s0=model.state(task, k), rng=np.random.default_rng(0))
+    )
+    states = model.pomdp.states
+    click.echo(
+        f"{chosen.name}: perspective {perspective}, the person does {task} "
+        f"({' '.join(behaviours.of(perspective, task).labels)}), b_{belief}, k = {k}"
+    )
+    click.echo(f"b0: {_shown(b0, states)}")
+    for step in steps:
+        action = model.pomdp.actions[step.a]
+        z = model.pomdp.observations[step.z]
+        click.echo(f"t={step.t}: {action}, saw {z} -> {_shown(step.bp, states)}")
+        if step.a != 0:
+            verdict = "right" if model.task_of(step.a) == task else "wrong"
+            if variant == "S":
+                verdict = "safe" if model.task_of(step.a) != task else "a collision"
+            click.echo(f"  {action} is {verdict}")
+            break
+    if png is not None:
+        _draw(model, b0, steps, png, f"{chosen.name} {perspective}->{task}, b_{belief}")
+        click.echo(f"wrote {png}")
+
+
+def _shown(b: np.ndarray, states: list[str]) -> str:
+    """The belief's support as `state:p` pairs (at most 8, then a count)."""
+    items = list(support(b, states).items())
+    text = " ".join(f"{s}:{p:.3f}" for s, p in items[:8])
+    return text + (f" (+{len(items) - 8} more)" if len(items) > 8 else "")
+
+
+def _draw(model, b0: np.ndarray, steps: list[Step], path: Path, title: str) -> None:
+    """One bar chart per belief (b0, then after each observation), written atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    beliefs = [b0]
+    labels = ["initial belief"]
+    for step in steps:
+        if step.a != 0:
+            break
+        beliefs.append(step.bp)
+        labels.append(f"after {model.pomdp.observations[step.z]} (t={step.t})")
+    n_states = len(model.pomdp.states) - 1  # the terminal state is never believed here
+    colours = []
+    palette = plt.get_cmap("tab10")
+    for i, t in enumerate(model.trajectories):
+        colours += [palette(i % 10)] * (len(t) + 1)
+    fig, axes = plt.subplots(
+        len(beliefs),
+        1,
+        figsize=(max(6, 0.32 * n_states), 1.9 * len(beliefs)),
+        sharex=True,
+        squeeze=False,
+    )
+    for ax, b, label in zip(axes[:, 0], beliefs, labels, strict=True):
+        ax.bar(range(n_states), b[:n_states], color=colours)
+        ax.set_ylim(0, 1.05)
+        ax.set_ylabel("b(s)")
+        ax.set_title(label, fontsize=9, loc="left")
+    axes[-1, 0].set_xticks(range(n_states))
+    axes[-1, 0].set_xticklabels(model.pomdp.states[:n_states], rotation=90, fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, format="png", dpi=100, metadata={"Software": None})
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        Path(tmp).unlink(missing_ok=True)
