@@ -414,3 +414,40 @@ def test_agrees_with_the_python_reader(solver_binary_asan: Path, path: Path) -> 
     np.testing.assert_allclose(got_r, model.R, rtol=1e-12, atol=1e-12)
     start = next(line for line in res.stdout.splitlines()[6:] if line.startswith("start: "))
     np.testing.assert_array_equal([float(x) for x in start.split()[1:]], model.start)
+
+
+def test_byte_order_mark(solver_binary_asan: Path, reference_dir: Path, tmp_path: Path) -> None:
+    """A UTF-8 byte-order mark is one located error; the rest of the file still reads."""
+    path = tmp_path / "bom.POMDP"
+    path.write_bytes(
+        b"\xef\xbb\xbf" + (reference_dir / "problems" / "tiger.aaai.POMDP").read_bytes()
+    )
+    res = run_parse(solver_binary_asan, path)
+    assert res.returncode == 255
+    located = [LOCATED.match(line) for line in res.stderr.splitlines()]
+    located = [m for m in located if m]
+    assert [(m.group("line"), m.group("col")) for m in located] == [("1", "1")]
+    assert "byte-order mark" in located[0].group("msg")
+
+
+def test_independent_errors_each_reported(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """Three defects on three lines give three messages, at those lines, and no others."""
+    lines = [
+        "discount: 0.5",  # 1
+        "values: reward",  # 2
+        "states: a b",  # 3
+        "actions: go",  # 4
+        "observations: yes",  # 5
+        "T: go uniform",  # 6
+        "O: go uniform",  # 7
+        "R: go : c : * : * 1",  # 8: no state c
+        "R: go : a : * : * .5",  # 9: no leading digit
+        "R: jump : a : * : * 1",  # 10: no action jump
+        "R: go : b : * : * 2",  # 11: fine
+    ]
+    path = tmp_path / "three.POMDP"
+    path.write_text("\n".join(lines) + "\n")
+    res = run_parse(solver_binary_asan, path)
+    assert res.returncode == 255
+    got = [m.group("line") for m in map(LOCATED.match, res.stderr.splitlines()) if m]
+    assert got == ["8", "9", "10"], res.stderr
