@@ -13,11 +13,10 @@ The defaults suit the grid: moves are deterministic, so α = 1 (each update sets
 its one-step target, and equally good moves end with exactly equal values, so the
 preference decides); Q starts optimistic (+10, the largest return), so the greedy agent
 tries every move near its path before settling, and ε = 0.1 adds random exploration.
-300 episodes leave a wide margin: every shipped layout converges from 100 on, for
-every seed tried.
-
-All (p, g) pairs of a layout learn side by side as one batch of numpy arrays (the
-state is just the cell), so every shipped layout learns in a fraction of a second.
+The default number of episodes per problem is 300, or 8 per cell on larger grids:
+every shipped layout converges from about 150 on, for each of 40 seeds tried, and 300
+gave the preferred shortest paths for all 50 seeds checked; grids up to 20x20 converge
+with the scaled default.
 """
 
 from __future__ import annotations
@@ -44,7 +43,7 @@ class QLearningConfig:
     """The knobs of Alg. 1; the defaults converge on every shipped layout."""
 
     seed: int = 0
-    episodes: int = 300
+    episodes: int | None = None  # per (perspective, task); default: episodes_for(grid)
     alpha: float = 1.0
     gamma: float = 0.9
     epsilon: float = 0.1
@@ -54,6 +53,10 @@ class QLearningConfig:
     goal_reward: float = 10.0
     max_steps: int | None = None  # per episode; default 4 x the number of cells
     q_init: float = 10.0  # optimistic start: every untried move looks worth trying
+
+    def episodes_for(self, n_cells: int) -> int:
+        """Episodes per problem: as configured, else 300 or 8 per cell if that is more."""
+        return self.episodes if self.episodes is not None else max(300, 8 * n_cells)
 
     def order(self) -> tuple[Move, ...]:
         """Every move in tie-breaking order: `preference`, then any left out (`collect`)."""
@@ -182,7 +185,7 @@ def q_learning(
 ) -> np.ndarray:
     """Alg. 1 for a batch of (start, goal) problems on one grid; returns Q[k, cell, move].
 
-    Problem k runs `config.episodes` ε-greedy episodes from cell `starts[k]`, each
+    Problem k runs `config.episodes_for(cells)` ε-greedy episodes from cell `starts[k]`, each
     ending when goal `goals[k]` is collected (or after `max_steps`). The problems run
     in lock step so one numpy update serves all of them; each keeps its own episodes.
     """
@@ -198,6 +201,7 @@ def q_learning(
     start = np.asarray(starts, dtype=np.int64)
     goal = np.asarray(goals, dtype=np.int64)
     max_steps = config.max_steps or 4 * n_cells
+    episodes = config.episodes_for(n_cells)
     q = np.full((k * n_cells, n_moves), float(config.q_init))
     alpha, keep = config.alpha, 1 - config.alpha
     state = start.copy()
@@ -227,7 +231,7 @@ def q_learning(
         episode += over & active
         state = np.where(over, start, after)
         steps[over] = 0
-        active = episode < config.episodes
+        active = episode < episodes
     out = np.empty((k, n_cells, n_moves))
     out[:, :, order] = q.reshape(k, n_cells, n_moves)
     return out
@@ -281,7 +285,8 @@ def _check_shortest(layout: Layout, trajectory: Trajectory, config: QLearningCon
             f"Q-learning on layout {layout.name!r} did not converge for "
             f"{trajectory.perspective} -> {trajectory.task}: greedy trajectory "
             f"{' '.join(trajectory.labels)} is not a shortest path of "
-            f"{manhattan(start, goal)} moves then collect (episodes={config.episodes}, "
+            f"{manhattan(start, goal)} moves then collect "
+            f"(episodes={config.episodes_for(layout.n_rows * layout.n_cols)}, "
             f"alpha={config.alpha}, epsilon={config.epsilon}, seed={config.seed}); "
             f"use more episodes"
         )
@@ -290,7 +295,7 @@ def _check_shortest(layout: Layout, trajectory: Trajectory, config: QLearningCon
 def _check_config(config: QLearningConfig) -> None:
     """Reject parameter values with which Alg. 1 cannot work."""
     problems = []
-    if config.episodes < 1:
+    if config.episodes is not None and config.episodes < 1:
         problems.append("episodes must be at least 1")
     if not 0 < config.alpha <= 1:
         problems.append("alpha must be in (0, 1]")

@@ -188,3 +188,17 @@ def test_bad_config(config: QLearningConfig, words: str) -> None:
     """Parameters Alg. 1 cannot work with are rejected by name."""
     with pytest.raises(BehaviourError, match=words):
         learn_behaviours(load("sample"), config)
+
+
+def test_a_larger_user_grid_converges_by_default() -> None:
+    """A 12x12 user layout (beyond the shipped sizes): the default episodes still give
+    the preferred shortest paths (BFS lengths, horizontal first)."""
+    rows = [["."] * 12 for _ in range(12)]
+    rows[0][0], rows[11][11], rows[6][6] = "A", "B", "H"
+    layout = parse("\n".join("".join(r) for r in rows), source="big.txt")
+    behaviours = learn_behaviours(layout)
+    assert behaviours.of("H", "A").labels == ["left"] * 6 + ["up"] * 6 + ["collect"]
+    assert behaviours.of("H", "B").labels == ["right"] * 5 + ["down"] * 5 + ["collect"]
+    assert behaviours.of("A", "B").labels == ["right"] * 11 + ["down"] * 11 + ["collect"]
+    assert behaviours.of("B", "A").labels == ["left"] * 11 + ["up"] * 11 + ["collect"]
+    assert len(behaviours.of("A", "B")) - 1 == bfs(layout, (0, 0))[(11, 11)]

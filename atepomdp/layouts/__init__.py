@@ -23,7 +23,9 @@ object `T`; it replaces the learned trajectory for that pair. Its moves are `up`
 `down`, `left`, `right`, `collect`; it must stay inside the grid, and end with `collect`
 on `T`'s cell (and `collect` nowhere before). It need not be a shortest path.
 
-Errors are `LayoutError`s located by file, line and column.
+`load(x)` takes a shipped layout's name (`names()` lists them) or a path to a user's
+file; a shipped name wins over a file of the same name in the current folder (write
+`./sample` for the file). Errors are `LayoutError`s located by file, line and column.
 """
 
 from __future__ import annotations
