@@ -1,0 +1,289 @@
+"""The full single ATE-POMDP (issue 6): its sizes on every layout from the layout's geometry,
+its names, state map and T/O/R semantics on Sample, the file round trip, the `--full` build,
+and the solved Sample (and 6x6) models' values at the run-time beliefs against an
+expectimax written here.
+
+Trajectory lengths come from the layout alone: the grids have no walls, so a learned
+trajectory is a shortest path (Manhattan distance) plus `collect`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+import json
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from atepomdp import layouts
+from atepomdp.ate import AteError, FullAteModel, build_full_ate_model
+from atepomdp.behaviours import Behaviours, learn_behaviours
+from atepomdp.cli import main
+from atepomdp.gridworld import manhattan
+from atepomdp.pomdpfile import format_pomdp, parse_pomdp, read_pomdp
+from atepomdp.solver.pomdpsolve import PomdpSolve
+
+
+@cache
+def behaviours(name: str) -> Behaviours:
+    """The learned behaviours of one shipped layout (once per test run)."""
+    return learn_behaviours(layouts.load(name))
+
+
+@cache
+def full(name: str, variant: str = "D") -> FullAteModel:
+    """The full model of one shipped layout."""
+    return build_full_ate_model(behaviours(name), variant)
+
+
+def expected_sizes(layout: layouts.Layout) -> tuple[int, int]:
+    """(trajectories, states) from the geometry: every start to every object and every
+    object to every other, each Manhattan distance + 1 moves; |S| = Σ(len + 1) + 1."""
+    pairs = [(s, x) for s in layout.start_names for x in layout.tasks]
+    pairs += [(p, x) for p in layout.tasks for x in layout.tasks if p != x]
+    lengths = [manhattan(layout.cell_of(p), layout.cell_of(x)) + 1 for p, x in pairs]
+    return len(pairs), sum(lengths) + len(pairs) + 1
+
+
+# --------------------------------------------------------------------------- sizes
+
+
+def test_the_issues_counts() -> None:
+    """Sample: 16 trajectories and 113 states; 7x7: 36 and 281 (the issue's numbers)."""
+    assert expected_sizes(layouts.load("sample")) == (16, 113)
+    assert expected_sizes(layouts.load("7x7")) == (36, 281)
+    assert (len(full("sample").trajectories), full("sample").pomdp.n_states) == (16, 113)
+    assert (len(full("7x7").trajectories), full("7x7").pomdp.n_states) == (36, 281)
+
+
+@pytest.mark.parametrize("name", layouts.names())
+@pytest.mark.parametrize("variant", ["D", "S"])
+def test_every_layout_has_the_size_of_its_geometry(name: str, variant: str) -> None:
+    """Trajectories, states, one task action per object and validity, on every layout."""
+    layout = layouts.load(name)
+    m = full(name, variant)
+    assert (len(m.trajectories), m.pomdp.n_states) == expected_sizes(layout)
+    assert m.pomdp.n_actions == len(layout.tasks) + 1
+    assert list(m.tasks) == sorted(layout.tasks)
+    assert m.perspectives == layout.perspectives()
+    m.pomdp.validate()
+
+
+# --------------------------------------------------------------------------- names, map
+
+
+def test_sample_names_are_unique_and_say_perspective_task_k() -> None:
+    m = full("sample")
+    p = m.pomdp
+    assert len(set(p.states)) == p.n_states
+    assert p.states[:6] == [f"tH_A_{k}" for k in range(6)]  # H -> A: 4 moves + collect
+    assert "tB_A_0" in p.states and "tA_A_0" not in p.states and p.states[-1] == "terminal"
+    assert p.actions == ["wait", "human_A", "human_B", "human_C", "human_D"]
+    assert full("sample", "S").pomdp.actions[1:] == [f"assist_{x}" for x in "ABCD"]
+    manifest = json.loads(json.dumps(m.manifest()))
+    for entry in manifest["states"][:-1]:
+        assert entry["name"] == f"t{entry['perspective']}_{entry['task']}_{entry['k']}"
+        assert m.state(entry["task"], entry["k"], entry["perspective"]) == entry["index"]
+    last = manifest["states"][-1]
+    assert last["name"] == "terminal" and last["perspective"] is None and last["task"] is None
+    by_name = {s["name"]: s for s in manifest["states"]}
+    # from B's corner (0, 4) to A (0, 0): four steps left, then collect in A's corner
+    assert by_name["tB_A_0"]["cell"] == [0, 4] and by_name["tB_A_4"]["cell"] == [0, 0]
+    assert by_name["tB_A_1"]["observation"] == "left"
+    assert by_name["tB_A_5"]["observation"] == "collect"
+    assert manifest["perspectives"] == ["H", "A", "B", "C", "D"]
+    assert manifest["starts"] == ["H"]
+
+
+def test_ambiguous_state_needs_the_perspective() -> None:
+    m = full("sample")
+    with pytest.raises(AteError, match="name the perspective"):
+        m.state("A", 0)
+    with pytest.raises(AteError, match="no trajectory from A"):
+        m.state("A", 0, "A")
+    with pytest.raises(AteError, match="no task"):
+        build_full_ate_model(behaviours("sample"), tasks=["E"])
+    with pytest.raises(AteError, match="no perspective"):
+        build_full_ate_model(behaviours("sample"), perspectives=["Q"])
+
+
+# --------------------------------------------------------------------------- semantics
+
+
+def test_sample_transitions_observations_and_start() -> None:
+    """wait walks each trajectory (the person's moves in order) to terminal; task actions
+    end; arriving emits the move; the file's start is uniform over H's four k = 0 states."""
+    m = full("sample")
+    p = m.pomdp
+    z = {name: i for i, name in enumerate(p.observations)}
+    assert p.observations == ["up", "down", "left", "right", "collect", "none"]
+    for t in m.trajectories:
+        for k in range(len(t)):
+            here, there = m.state(t.task, k, t.perspective), m.state(t.task, k + 1, t.perspective)
+            assert p.T[m.WAIT, here, there] == 1.0
+            assert np.all(p.O[:, there, z[t.moves[k].label]] == 1.0)
+            assert np.all(p.T[1:, here, m.terminal] == 1.0)
+        assert p.O[0, m.state(t.task, 0, t.perspective), z["none"]] == 1.0
+        assert p.T[m.WAIT, m.state(t.task, len(t), t.perspective), m.terminal] == 1.0
+    assert np.count_nonzero(p.T) == p.n_actions * p.n_states
+    assert np.all(p.T[:, m.terminal, m.terminal] == 1.0)
+    expected = np.zeros(p.n_states)
+    expected[[p.state_index(f"tH_{x}_0") for x in "ABCD"]] = 0.25
+    np.testing.assert_array_equal(p.start, expected)
+
+
+def test_sample_rewards_are_per_task_whatever_the_perspective() -> None:
+    """D: human_A +100 in tH_A_*, tB_A_*, tC_A_*, tD_A_*, -100 elsewhere. S: assist_X
+    -100 where X is the task or the perspective's (collected) object, else 100 + (4 - rank)."""
+    d, s = full("sample"), full("sample", "S")
+    bonus = {"A": 104.0, "B": 103.0, "C": 102.0, "D": 101.0}
+    for state, name in enumerate(d.pomdp.states[:-1]):
+        perspective, task, _ = name[1:].split("_")
+        assert d.pomdp.R[d.WAIT, state] == -1.0
+        for x in "ABCD":
+            assert d.pomdp.R[d.action_of(x), state] == (100.0 if x == task else -100.0)
+            gone = x in (task, perspective)
+            assert s.pomdp.R[s.action_of(x), state] == (-100.0 if gone else bonus[x])
+    assert np.all(d.pomdp.R[:, d.terminal] == 0.0)
+
+
+def test_run_time_beliefs() -> None:
+    """With B, C, D left the person stands at H or A (A is collected): b_full covers every
+    state of tH_B, tH_C, tH_D, tA_B, tA_C, tA_D and b_partial(1) their k = 1 states."""
+    m = full("sample")
+    names = m.pomdp.states
+    b = m.b_full(["B", "C", "D"])
+    chosen = {names[i] for i in np.flatnonzero(b)}
+    expected = {n for n in names[:-1] if n.split("_")[0] in ("tH", "tA") and n.split("_")[1] != "A"}
+    assert chosen == expected and np.allclose(b[b > 0], 1 / len(expected))
+    partial = m.b_partial(1, ["B", "C", "D"])
+    assert {names[i] for i in np.flatnonzero(partial)} == {
+        f"t{p}_{x}_1" for p in "HA" for x in "BCD"
+    }
+    assert m.possible_perspectives() == ["H"]
+    assert m.possible_perspectives(["D"]) == ["H", "A", "B", "C"]
+    with pytest.raises(AteError):
+        m.b_partial(20)
+
+
+def test_round_trip_through_the_pomdp_file(tmp_path: Path) -> None:
+    for variant in ("D", "S"):
+        p = full("sample", variant).pomdp
+        back = parse_pomdp(format_pomdp(p))
+        assert back.states == p.states and back.actions == p.actions
+        assert back.observations == p.observations
+        for a, b in ((back.T, p.T), (back.O, p.O), (back.R, p.R), (back.start, p.start)):
+            np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_cli_build_full(tmp_path: Path, capsys) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["build", "sample", "--full", "--variant", "S", "--out", str(tmp_path)])
+    _, err = capsys.readouterr()
+    assert int(info.value.code or 0) == 0, err
+    assert [f.name for f in tmp_path.glob("*.POMDP")] == ["sample-S-full.POMDP"]
+    assert read_pomdp(tmp_path / "sample-S-full.POMDP").n_states == 113
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert manifest["full"] is True and len(manifest["models"]) == 1
+    model = manifest["models"][0]
+    assert model["perspective"] == "full" and len(model["trajectories"]) == 16
+    assert {s["perspective"] for s in model["states"]} == {"H", "A", "B", "C", "D", None}
+
+
+# --------------------------------------------------------------------------- solved values
+
+
+class Expectimax:
+    """V_h(b) = max_a [b·R_a + Σ_z V_{h-1}(unnormalised b_a^z)] by plain recursion over
+    dict beliefs (γ = 1). V is positively homogeneous, so a branch is valued as its weight
+    times the value of its normalised belief, which is memoised across calls."""
+
+    def __init__(self, T: np.ndarray, O: np.ndarray, R: np.ndarray) -> None:  # noqa: E741
+        for a in range(len(T)):  # the dict recursion needs deterministic T and O
+            assert np.all(T[a].max(axis=1) == 1.0) and np.all(O[a].max(axis=1) == 1.0)
+        self.successor = T.argmax(axis=2)  # (A, S)
+        self.emitted = O.argmax(axis=2)  # (A, S')
+        self.R = R
+        self.memo: dict[tuple, float] = {}
+
+    def __call__(self, b: np.ndarray, h: int) -> float:
+        """V_h(b)."""
+        return self._value({int(s): float(w) for s, w in enumerate(b) if w > 0}, h)
+
+    def _value(self, belief: dict[int, float], steps: int) -> float:
+        """V of an unnormalised dict belief."""
+        total = sum(belief.values())
+        if steps == 0 or total == 0:
+            return 0.0
+        key = (tuple(sorted((s, round(w / total, 12)) for s, w in belief.items())), steps)
+        if key not in self.memo:
+            normal = {s: w / total for s, w in belief.items()}
+            best = -np.inf
+            for a in range(len(self.R)):
+                value = sum(w * self.R[a, s] for s, w in normal.items())
+                branches: dict[int, dict[int, float]] = {}
+                for s, w in normal.items():
+                    s2 = int(self.successor[a, s])
+                    branch = branches.setdefault(int(self.emitted[a, s2]), {})
+                    branch[s2] = branch.get(s2, 0.0) + w
+                value += sum(self._value(child, steps - 1) for child in branches.values())
+                best = max(best, value)
+            self.memo[key] = best
+        return total * self.memo[key]
+
+
+def seeds(m: FullAteModel) -> dict[str, np.ndarray]:
+    """b_full and every b_partial(k), for every non-empty set of remaining tasks."""
+    named: dict[str, np.ndarray] = {}
+    for r in range(1, len(m.tasks) + 1):
+        for group in itertools.combinations(m.tasks, r):
+            label = "".join(group)
+            named[f"b_full[{label}]"] = m.b_full(group)
+            longest = max(len(t) for t in m.trajectories if t.task in group)
+            for k in range(longest + 1):
+                with contextlib.suppress(AteError):  # no possible trajectory that long
+                    named[f"b_partial({k})[{label}]"] = m.b_partial(k, group)
+    return named
+
+
+def test_expectimax_on_a_hand_solved_case() -> None:
+    """Two one-move trajectories with the same move: naming one is worth 0 (half right,
+    half wrong); waiting costs 1 and reveals nothing, so V = 0 at every horizon ≥ 1."""
+    T = np.zeros((2, 5, 5))
+    T[0, 0, 1] = T[0, 2, 3] = T[0, 1, 4] = T[0, 3, 4] = T[0, 4, 4] = 1.0
+    T[1, :, 4] = 1.0
+    O = np.zeros((2, 5, 2))  # noqa: E741 - the conventional name
+    O[:, :, 1] = 1.0
+    O[:, [1, 3], 0], O[:, [1, 3], 1] = 1.0, 0.0
+    R = np.array([[-1, -1, -1, -1, 0], [10, 10, -10, -10, 0]], dtype=float)
+    brute = Expectimax(T, O, R)
+    assert brute(np.array([0.5, 0, 0.5, 0, 0]), 3) == pytest.approx(0.0)
+    assert brute(np.array([1.0, 0, 0, 0, 0]), 3) == pytest.approx(10.0)
+    assert brute(np.array([0.5, 0, 0.5, 0, 0]), 0) == 0.0
+    # from s0 or s2 at 3:1, naming pays 0.75 * 10 - 0.25 * 10 = 5 (homogeneous in scale)
+    assert brute(np.array([3.0, 0, 1.0, 0, 0]), 2) == pytest.approx(4 * 5.0)
+
+
+@pytest.mark.parametrize("name", ["sample", "6x6"])
+def test_seeded_grid_values_equal_expectimax(name: str, solver_binary: Path) -> None:
+    """The full D model solved by the grid method seeded with the run-time beliefs: its
+    value at each of them is the expectimax value (to 1e-6)."""
+    m = full(name)
+    named = seeds(m)
+    beliefs = np.vstack(list(named.values()))
+    solution = PomdpSolve(
+        "grid", horizon=m.horizon, binary=solver_binary, fg_type="search", fg_beliefs=beliefs
+    ).solve(m.pomdp)
+    ours = solution.policy.value(beliefs)
+    p = m.pomdp
+    brute = Expectimax(p.T, p.O, p.R)
+    for (label, b), v in zip(named.items(), ours, strict=True):
+        truth = brute(b, m.horizon)
+        assert abs(v - truth) <= 1e-6 * max(1.0, abs(truth)), f"{label}: {v} vs {truth}"
+    # sanity: certain of the task at H's first move, D names it at once
+    point = np.zeros(p.n_states)
+    point[m.state("A", 1, "H")] = 1.0
+    assert brute(point, m.horizon) == pytest.approx(100.0)
