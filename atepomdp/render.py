@@ -14,11 +14,16 @@ import os
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from atepomdp.behaviours import Behaviours, Trajectory
 from atepomdp.errors import AtepomdpError
 from atepomdp.gridworld import Cell, Move
 from atepomdp.layouts import EMPTY, Layout
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 ASCII_ARROWS = {Move.UP: "^", Move.DOWN: "v", Move.LEFT: "<", Move.RIGHT: ">"}
 
@@ -86,7 +91,7 @@ def _trajectory_colour(index: int) -> str:
 
 
 def draw_layout(
-    ax,
+    ax: Axes,
     layout: Layout,
     trajectories: Sequence[Trajectory] = (),
     title: str | None = None,
@@ -223,12 +228,10 @@ def figure(
     layouts: Sequence[Layout],
     panels: Sequence[tuple[Layout, Sequence[Trajectory], str]] | None = None,
     title: str | None = None,
-):
+) -> Figure:
     """A matplotlib Figure: the given layouts plain, or the given (layout, trajectories,
     title) panels; one panel per subplot, at most three a row."""
-    import matplotlib
-
-    matplotlib.use("Agg")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     if panels is None:
@@ -242,6 +245,7 @@ def figure(
     width = n_cols * (biggest * cell + 0.9)
     height = n_rows * (biggest * cell + (1.2 if has_legend else 0.6)) + (0.4 if title else 0)
     fig = Figure(figsize=(max(width, 4.2), height), dpi=150, layout="constrained")
+    FigureCanvasAgg(fig)  # draw with Agg, whatever backend pyplot may be using
     axes = fig.subplots(n_rows, n_cols, squeeze=False)
     for ax in axes.flat[len(panels) :]:
         ax.set_visible(False)
@@ -252,7 +256,7 @@ def figure(
     return fig
 
 
-def behaviour_figure(behaviours: Behaviours, perspectives: Sequence[str] | None = None):
+def behaviour_figure(behaviours: Behaviours, perspectives: Sequence[str] | None = None) -> Figure:
     """One panel per perspective with its trajectories (figures 3.2 and 3.7)."""
     layout = behaviours.layout
     chosen = list(perspectives) if perspectives else layout.perspectives()
@@ -264,7 +268,7 @@ def behaviour_figure(behaviours: Behaviours, perspectives: Sequence[str] | None 
     return figure([layout], panels, title=f"{layout.name}: the person's trajectories")
 
 
-def save_png(fig, path: str | os.PathLike[str]) -> Path:
+def save_png(fig: Figure, path: str | os.PathLike[str]) -> Path:
     """Write a figure as PNG so readers see the old file or the whole new one."""
     target = Path(path)
     if target.is_dir():
@@ -275,7 +279,9 @@ def save_png(fig, path: str | os.PathLike[str]) -> Path:
     try:
         with os.fdopen(fd, "wb") as handle:
             fig.savefig(handle, format="png", facecolor="white")
-        os.chmod(tmp, 0o644)
+        mask = os.umask(0o022)  # mkstemp makes 0600; give the mode open() would
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
         os.replace(tmp, target)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)

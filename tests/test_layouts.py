@@ -124,6 +124,7 @@ def _error(text: str) -> LayoutError:
         ("A.H\n..\n", 2, 3, "ragged rows"),
         ("A.H\n....\n", 2, 4, "ragged rows"),
         ("A.H\n\n...\n", 3, None, "one block"),
+        ("A.H\ntrajectory H A: left left collect\n...\n", 3, None, "one block"),
         ("colour: red\nA.H\n", 1, 1, "unknown header key 'colour'"),
         ("...\n.H.\n", 1, None, "no objects"),
     ],

@@ -188,10 +188,12 @@ class _Parser:
                 continue
             if _TRAJECTORY_RE.match(stripped):
                 self.trajectories.append((number, offset, stripped))
+                self.grid_closed = bool(self.grid)
                 continue
             header = _HEADER_RE.match(stripped)
             if header:
                 self.read_header(number, offset, header)
+                self.grid_closed = bool(self.grid)
                 continue
             if self.grid_closed:
                 self.error("the grid must be one block of rows (found a second block)", number)
