@@ -49,6 +49,7 @@ class _Bars:
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled
         self.bar = None
+        self.counts: dict[str, list[int]] = {}  # stage -> [simulated, resumed]
 
     def __call__(self, stage: str, total: int) -> Callable[[Configuration, bool], None]:
         self.close()
@@ -62,7 +63,10 @@ class _Bars:
             )
             self.bar.__enter__()
 
+        counts = self.counts.setdefault(stage, [0, 0])
+
         def done(config: Configuration, cached: bool) -> None:
+            counts[1 if cached else 0] += 1
             if self.bar is not None:
                 self.bar.update(1, config.key)
 
@@ -118,6 +122,14 @@ class _Bars:
     callback=_costs,
     help="Costs c of the sweep: A..B or a comma list.",
 )
+@click.option(
+    "--solve-budget",
+    "budget",
+    type=click.FloatRange(min=0.1),
+    default=10.0,
+    show_default=True,
+    help="Seconds of exact incprune per model before the grid method is used.",
+)
 @click.pass_context
 def command(
     ctx: click.Context,
@@ -127,6 +139,7 @@ def command(
     jobs: int,
     seed: int,
     costs: tuple[int, ...],
+    budget: float,
 ) -> None:
     """Run chapter 4's experiments and write tables, figures and report.md into OUT."""
     from atepomdp.experiment.reproduction import Plan, run_reproduction
@@ -135,7 +148,15 @@ def command(
     verbosity = (ctx.obj or {}).get("verbosity", 0)
     started = time.perf_counter()
     bars = _Bars(enabled=sys.stderr.isatty() and verbosity >= 0)
-    plan = Plan(out=out, layouts=layouts, episodes=episodes, seed=seed, jobs=jobs, costs=costs)
+    plan = Plan(
+        out=out,
+        layouts=layouts,
+        episodes=episodes,
+        seed=seed,
+        jobs=jobs,
+        costs=costs,
+        budget=budget,
+    )
     try:
         done = run_reproduction(plan, progress=bars)
     finally:
@@ -158,4 +179,6 @@ def command(
     click.echo(
         f"wrote {report} ({len(done.results)} episode rows, {len(done.sweep_results)} sweep rows)"
     )
+    for stage, (simulated, resumed) in bars.counts.items():
+        click.echo(f"{stage}: {simulated} configurations simulated, {resumed} resumed")
     click.echo(f"wall time {total:.1f} s ({stages})")

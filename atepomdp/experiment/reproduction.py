@@ -8,7 +8,7 @@ main experiment at c = 1, then the robot teams at every other cost of the sweep.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,14 +16,15 @@ import pandas as pd
 
 from atepomdp.experiment.grid import ATE_TEAMS, Configuration, experiment_grid
 from atepomdp.experiment.runner import Simulator, run_configurations, store_folder
-from atepomdp.experiment.simulate import simulate_configuration
-from atepomdp.experiment.solving import SolvedModels, prepare_policies
+from atepomdp.experiment.simulate import Simulation
+from atepomdp.experiment.solving import EXACT_BUDGET_SECONDS, SolvedModels, prepare_policies
 from atepomdp.experiment.sweep import sweep_grid
 
 Progress = Callable[[str, int], Callable[[Configuration, bool], None]]
 """progress(stage, total) -> on_done(config, cached), called once per stage."""
 
-Preparer = Callable[[Sequence[Configuration], Path], SolvedModels]
+Preparer = Callable[..., SolvedModels]
+"""prepare(ate_configs, models_dir, budget=..., jobs=...) -> SolvedModels."""
 
 
 @dataclass(frozen=True)
@@ -37,6 +38,7 @@ class Plan:
     jobs: int = 1
     costs: tuple[int, ...] = tuple(range(11))
     base_cost: int = 1
+    budget: float = EXACT_BUDGET_SECONDS
 
 
 @dataclass
@@ -58,7 +60,7 @@ def configurations(plan: Plan) -> tuple[list[Configuration], list[Configuration]
 def run_reproduction(
     plan: Plan,
     *,
-    simulate: Simulator = simulate_configuration,
+    simulate: Simulator | None = None,
     prepare: Preparer = prepare_policies,
     progress: Progress | None = None,
 ) -> Reproduction:
@@ -69,8 +71,10 @@ def run_reproduction(
 
     started = time.perf_counter()
     ate = [c for c in base if c.team in ATE_TEAMS]
-    solved = prepare(ate, Path(plan.out) / "models")
+    solved = prepare(ate, Path(plan.out) / "models", budget=plan.budget, jobs=plan.jobs)
     seconds["solve"] = time.perf_counter() - started
+    if simulate is None:
+        simulate = Simulation(solved.solver)
 
     def stage(name: str, configs: list[Configuration]) -> pd.DataFrame:
         began = time.perf_counter()

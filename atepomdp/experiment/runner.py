@@ -17,7 +17,6 @@ import pandas as pd
 
 from atepomdp.errors import AtepomdpError
 from atepomdp.experiment.grid import Configuration, configuration_seed
-from atepomdp.experiment.simulate import simulate_configuration
 from atepomdp.solver.files import write_atomic
 
 # the simulation's per-episode columns the experiment relies on (issue 5's --csv columns)
@@ -95,7 +94,7 @@ def run_configurations(
     seed: int,
     store: Path,
     jobs: int = 1,
-    simulate: Simulator = simulate_configuration,
+    simulate: Simulator,
     on_done: Callable[[Configuration, bool], None] | None = None,
 ) -> pd.DataFrame:
     """Run every configuration not yet in the store, then return all results in order.

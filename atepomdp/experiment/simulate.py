@@ -1,26 +1,56 @@
-"""The one place the experiment calls the HRC simulation (`atepomdp.simulation`).
+"""The one place the experiment calls the HRC simulation (`atepomdp.simulation.simulate`).
 
-A thin adapter: it maps a `Configuration` to the simulation's arguments and nothing
-else, so the simulation's own design (how it gets its policies, its teams) is reused.
+A thin adapter: it maps a `Configuration` to the simulation's arguments, and hands the
+simulation a policy bank (`atepomdp.simulation.policies.AtePolicies`, the simulation's
+own) whose solve function is the preparation stage's `Solver`, so every policy comes
+out of the solution cache. Banks are kept per process and layout: a worker loads each
+policy once however many configurations it runs.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import pandas as pd
 
 from atepomdp.experiment.grid import Configuration
+from atepomdp.experiment.solving import Solver
+
+_BANKS: dict[tuple[str, str, str], object] = {}
 
 
-def simulate_configuration(config: Configuration, episodes: int, seed: int) -> pd.DataFrame:
-    """Simulate `episodes` episodes of one configuration; one row per episode and teammate."""
-    from atepomdp import simulation  # imported late: workers and tests may not need it
+@dataclass(frozen=True)
+class Simulation:
+    """simulate(config, episodes, seed) with the ATE robots solving through `solver`."""
 
-    return simulation.simulate(
-        config.layout,
-        team=config.team,
-        belief=config.belief or None,
-        order=config.order,
-        episodes=episodes,
-        seed=seed,
-        collision_cost=config.collision_cost,
-    )
+    solver: Solver = field(default_factory=Solver)
+
+    def bank(self, layout: str, variant: str) -> object:
+        """This process's policy bank for a layout and variant (made on first use)."""
+        from atepomdp import layouts
+        from atepomdp.behaviours import learn_behaviours
+        from atepomdp.simulation.policies import AtePolicies
+
+        key = (layout, variant, self.solver.fingerprint)
+        if key not in _BANKS:
+            behaviours = learn_behaviours(layouts.load(layout))
+            _BANKS[key] = AtePolicies(behaviours, variant, solve=self.solver.solve)
+        return _BANKS[key]
+
+    def __call__(self, config: Configuration, episodes: int, seed: int) -> pd.DataFrame:
+        """Simulate `episodes` episodes of one configuration; one row per episode and mate."""
+        from atepomdp.simulation import simulate
+
+        return simulate(
+            config.layout,
+            team=config.team,
+            belief=config.belief or None,
+            order=config.order,
+            episodes=episodes,
+            seed=seed,
+            collision_cost=config.collision_cost,
+            policies=lambda variant: self.bank(config.layout, variant),
+        )
+
+
+simulate_configuration = Simulation()

@@ -1,26 +1,50 @@
-"""Solve every model the ATE robots need before any simulation runs.
+"""Solve every ATE-POMDP the robots need, before any simulation runs.
 
-The simulation owns how a robot gets its policies (which models, which solver method,
-the cache); this stage only asks it to obtain them all up front, in this process, so
-the parallel workers find every solution in the cache and only read it. It collects,
-per model, the method, vector count and seconds, and the files for the report.
+For each layout the D models (one per perspective) and the S models (one per perspective
+and set of remaining tasks) are built with `atepomdp.ate`, written as `.POMDP`, and
+solved with the vendored pomdp-solve through the solution cache: exact incremental
+pruning within a per-model time budget, else the grid method seeded with every belief
+the robot can start from (b_partial at every k and b_full, over every subset of the
+tasks). Where exact incprune finished, the grid policy of the largest models is solved
+too and its values at those beliefs are compared with the exact ones.
+
+The simulation owns how a robot uses its policies (`atepomdp.simulation.policies`); this
+module only supplies the `solve` function of its policy bank (`Solver.solve`), so the
+simulation workers ask for exactly the solves made here and find them in the cache.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import hashlib
+import itertools
+import json
+import time
+from collections.abc import Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
+from atepomdp import layouts
+from atepomdp.ate import AteModel, build_ate_model
+from atepomdp.behaviours import learn_behaviours
+from atepomdp.belief import BeliefError, b_full, b_partial
 from atepomdp.experiment.grid import Configuration
+from atepomdp.policy import AlphaVectorPolicy
+from atepomdp.pomdpfile import format_pomdp, write_pomdp
+from atepomdp.solver.cache import binary_identity
+from atepomdp.solver.files import write_atomic
+from atepomdp.solver.pomdpsolve import PomdpSolve, Solution, SolverError, find_binary
 
+EXACT_BUDGET_SECONDS = 10.0  # per model; beyond it the grid method is used
 SOLVER_COLUMNS: tuple[str, ...] = (
     "model",
     "layout",
     "variant",
     "perspective",
+    "tasks",
     "states",
     "method",
     "vectors",
@@ -29,35 +53,240 @@ SOLVER_COLUMNS: tuple[str, ...] = (
 )
 
 
+@dataclass(frozen=True)
+class ModelSpec:
+    """Which ATE-POMDP: layout, variant D/S, perspective, and (S only) its tasks."""
+
+    layout: str
+    variant: str
+    perspective: str
+    tasks: tuple[str, ...] | None = None
+
+    @property
+    def name(self) -> str:
+        """A file name stem: `sample-D-H`, `7x7-S-A-BCD`."""
+        tail = f"-{''.join(self.tasks)}" if self.tasks else ""
+        return f"{self.layout}-{self.variant}-{self.perspective}{tail}"
+
+
+def spec_of(model: AteModel) -> ModelSpec:
+    """The spec a built model answers to (S models are keyed by their tasks)."""
+    tasks = tuple(model.tasks) if model.variant == "S" else None
+    return ModelSpec(model.layout or "", model.variant, model.perspective, tasks)
+
+
+def needed_models(layout_name: str, variants: Iterable[str]) -> list[ModelSpec]:
+    """Every model a robot of these variants can ask for on this layout."""
+    layout = layouts.load(layout_name)
+    specs: list[ModelSpec] = []
+    for variant in variants:
+        for perspective in layout.perspectives():
+            if variant == "D":
+                specs.append(ModelSpec(layout.name, "D", perspective))
+                continue
+            others = [t for t in layout.tasks if t != perspective]
+            for size in range(len(others), 0, -1):
+                for tasks in itertools.combinations(others, size):
+                    specs.append(ModelSpec(layout.name, "S", perspective, tuple(tasks)))
+    return specs
+
+
+def build(spec: ModelSpec) -> AteModel:
+    """Build the model of a spec from the layout's learned behaviours."""
+    behaviours = learn_behaviours(layouts.load(spec.layout))
+    return build_ate_model(behaviours, spec.perspective, spec.variant, tasks=spec.tasks)
+
+
+def start_beliefs(model: AteModel) -> np.ndarray:
+    """Every belief the robot can start this model from: b_partial(k) and b_full, per subset."""
+    rows: dict[bytes, np.ndarray] = {}
+    longest = max(len(t) for t in model.trajectories)
+    for size in range(1, len(model.tasks) + 1):
+        for subset in itertools.combinations(model.tasks, size):
+            candidates = [b_full(model, subset)]
+            for k in range(longest + 1):
+                try:
+                    candidates.append(b_partial(model, k, subset))
+                except BeliefError:
+                    continue
+            for b in candidates:
+                rows.setdefault(np.round(b, 12).tobytes(), b)
+    return np.array([rows[key] for key in sorted(rows)])
+
+
+@dataclass(frozen=True)
+class Solver:
+    """The solve function for the simulation's policy banks: the method chosen per model.
+
+    Picklable (a dict and two numbers), so the simulation workers carry it; with the same
+    options as the preparation stage they hit the solution cache instead of solving.
+    """
+
+    methods: dict[str, str] = field(default_factory=dict)
+    budget: float = EXACT_BUDGET_SECONDS
+    binary: str | None = None
+
+    @property
+    def fingerprint(self) -> str:
+        """Equal for solvers that make the same solves (the methods, budget and binary)."""
+        methods = ",".join(f"{k}={v}" for k, v in sorted(self.methods.items()))
+        return f"{self.budget}|{self.binary}|{methods}"
+
+    def options(self, model: AteModel, method: str) -> PomdpSolve:
+        """The exact solver options for one model and method (the cache key depends on them)."""
+        if method == "grid":
+            return PomdpSolve(
+                method="grid",
+                horizon=model.horizon,
+                binary=self.binary,
+                cache=True,
+                fg_beliefs=start_beliefs(model),
+            )
+        return PomdpSolve(
+            method="incprune",
+            horizon=model.horizon,
+            binary=self.binary,
+            cache=True,
+            time_limit=self.budget,
+        )
+
+    def run(self, model: AteModel, method: str | None = None) -> Solution:
+        """Solve (or fetch) one model with its chosen method (incprune unless told)."""
+        chosen = method or self.methods.get(spec_of(model).name, "incprune")
+        return self.options(model, chosen).solve(model.pomdp)
+
+    def solve(self, model: AteModel) -> AlphaVectorPolicy:
+        """The policy bank's `solve(model) -> policy`."""
+        return self.run(model).policy
+
+
 @dataclass
 class SolvedModels:
-    """The solver table (one row per model) and the model files to copy into the report."""
+    """The solver table (one row per model), the chosen methods, and notes for the report."""
 
     table: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=SOLVER_COLUMNS))
+    solver: Solver = field(default_factory=Solver)
     files: list[Path] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
 
-def prepare_policies(configs: Sequence[Configuration], models_dir: Path) -> SolvedModels:
-    """Have the simulation solve (through the cache) every model these configurations use."""
-    from atepomdp import simulation
+def _grid_check(solver: Solver, model: AteModel, exact: Solution) -> float:
+    """Largest |V_grid(b) − V_exact(b)| over the start beliefs."""
+    grid = solver.run(model, "grid")
+    beliefs = start_beliefs(model)
+    exact_values = np.array([exact.policy.value(b) for b in beliefs])
+    grid_values = np.array([grid.policy.value(b) for b in beliefs])
+    return float(np.max(np.abs(grid_values - exact_values)))
 
-    prepare = getattr(simulation, "prepare_policies", None)
-    if prepare is None:
-        return SolvedModels(
-            notes=[
-                "The simulation offers no up-front solving step; models "
-                "were solved on demand by the simulation workers."
-            ]
-        )
-    rows: list[dict] = []
-    files: list[Path] = []
+
+def decision_key(model: AteModel, solver: Solver) -> str:
+    """What a remembered method choice depends on: the model's text, budget and binary."""
+    binary = binary_identity(find_binary(solver.binary))
+    text = format_pomdp(model.pomdp)
+    return hashlib.sha256(f"{text}|{solver.budget}|{binary}".encode()).hexdigest()
+
+
+def solve_model(
+    spec: ModelSpec, solver: Solver, known: str | None, check: bool, folder: Path
+) -> tuple[dict, str, list[Path]]:
+    """Solve one model (exact within the budget, else grid); write its files; its table row.
+
+    `known` is a method remembered from an earlier run of the same model, budget and
+    binary: a model whose exact solve ran out of time is not retried for the budget again.
+    """
+    model = build(spec)
+    began = time.perf_counter()
+    method = known or "incprune"
+    solution = solver.run(model, method)
+    if method == "incprune" and solution.time_limited:
+        method = "grid"
+        solution = solver.run(model, "grid")
+    seconds = solution.wall_time if solution.cached else time.perf_counter() - began
+    difference = float("nan")
+    if check and method == "incprune":
+        try:
+            difference = _grid_check(solver, model, solution)
+        except SolverError:
+            difference = float("nan")
+    folder.mkdir(parents=True, exist_ok=True)
+    write_pomdp(model.pomdp, folder / f"{spec.name}.POMDP")
+    files = [folder / f"{spec.name}.POMDP", *solution.write(folder / spec.name)]
+    row = dict(
+        model=spec.name,
+        layout=spec.layout,
+        variant=spec.variant,
+        perspective=spec.perspective,
+        tasks="".join(spec.tasks or model.tasks),
+        states=model.pomdp.n_states,
+        method=method,
+        vectors=solution.n_vectors,
+        seconds=round(float(seconds), 3),
+        check=difference,
+    )
+    return row, method, files
+
+
+def _solve_remembering(
+    spec: ModelSpec, solver: Solver, memory: dict[str, str], check: bool, folder: Path
+) -> tuple[dict, str, list[Path], str]:
+    """`solve_model` with the remembered method looked up by the model's decision key."""
+    key = decision_key(build(spec), solver)
+    row, method, files = solve_model(spec, solver, memory.get(key), check, folder)
+    return row, method, files, key
+
+
+def prepare_policies(
+    configs: Sequence[Configuration],
+    models_dir: Path,
+    budget: float = EXACT_BUDGET_SECONDS,
+    binary: str | None = None,
+    jobs: int = 1,
+) -> SolvedModels:
+    """Build, write and solve every model these configurations' robots can use.
+
+    Runs `jobs` solves at a time, largest models first; the table is in a fixed order.
+    The chosen methods are remembered in MODELS_DIR/methods.json for later runs.
+    """
+    variants: dict[str, list[str]] = {}
     for config in configs:
-        for record in prepare(
-            config.layout, team=config.team, order=config.order, belief=config.belief
-        ):
-            rows.append(record)
-    table = pd.DataFrame(rows)
-    if not table.empty:
-        table = table.drop_duplicates(subset=["model"]).reset_index(drop=True)
-    return SolvedModels(table=table, files=files)
+        variant = {"ate-d": "D", "ate-s": "S"}.get(config.team)
+        if variant is not None and variant not in variants.setdefault(config.layout, []):
+            variants[config.layout].append(variant)
+    solver = Solver(budget=budget, binary=binary)
+    specs: list[tuple[ModelSpec, bool]] = []
+    for layout_name, wanted in variants.items():
+        seen: set[tuple[str, str]] = set()
+        for spec in needed_models(layout_name, sorted(wanted)):
+            first = (spec.variant, spec.perspective) not in seen  # the largest of its kind
+            seen.add((spec.variant, spec.perspective))
+            specs.append((spec, first))
+    memory_path = Path(models_dir) / "methods.json"
+    memory: dict[str, str] = {}
+    if memory_path.is_file():
+        try:
+            memory = dict(json.loads(memory_path.read_text()))
+        except (ValueError, TypeError):
+            memory = {}
+    results: dict[str, tuple[dict, str, list[Path], str]] = {}
+    work = [(spec, solver, memory, check, Path(models_dir) / spec.layout) for spec, check in specs]
+    if jobs <= 1:
+        for args in work:
+            results[args[0].name] = _solve_remembering(*args)
+    else:
+        order = sorted(work, key=lambda a: -len(build(a[0]).pomdp.states))
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {a[0].name: pool.submit(_solve_remembering, *a) for a in order}
+            for name, future in futures.items():
+                results[name] = future.result()
+    rows, files = [], []
+    for spec, _ in specs:
+        row, method, written, key = results[spec.name]
+        rows.append(row)
+        files += written
+        solver.methods[spec.name] = method
+        memory[key] = method
+    if specs:
+        memory_path.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic(memory_path, json.dumps(memory, indent=1, sort_keys=True) + "\n")
+    table = pd.DataFrame(rows, columns=list(SOLVER_COLUMNS))
+    return SolvedModels(table=table, solver=solver, files=files)

@@ -15,7 +15,7 @@ import pandas as pd
 from atepomdp.experiment.sweep import equation_lines, simulated_curves
 from atepomdp.report.document import DISSERTATION_TABLES, ReportInputs, relative, report_markdown
 from atepomdp.report.figures import COST_FIGURES, TOTAL_TIME_FIGURES, cost_figure, total_time_figure
-from atepomdp.report.pictures import layout_picture
+from atepomdp.report.pictures import layout_pictures
 from atepomdp.report.tables import results_table, to_csv, to_latex, to_markdown
 from atepomdp.solver.files import write_atomic
 
@@ -117,12 +117,15 @@ def write_report(
             )
         )
     for layout in dict.fromkeys(results["layout"]):
-        picture = layout_picture(layout, out / "layouts" / f"{layout}.png")
-        if picture is not None:
-            inputs.pictures.append((layout, relative(picture, out)))
+        for picture in layout_pictures(layout, out / "layouts"):
+            inputs.pictures.append((picture.stem, relative(picture, out)))
     for source in model_files:
-        target = out / "models" / Path(source).name
-        copy_atomic(Path(source), target)
+        source = Path(source)
+        if source.resolve().is_relative_to(out.resolve()):
+            inputs.models.append(relative(source.resolve(), out.resolve()))
+            continue
+        target = out / "models" / source.name
+        copy_atomic(source, target)
         inputs.models.append(relative(target, out))
     report = out / "report.md"
     write_atomic(report, report_markdown(inputs))

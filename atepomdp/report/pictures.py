@@ -1,29 +1,25 @@
 """Layout pictures for the report, drawn by `atepomdp.render` (owned by the render module).
 
-A thin adapter: if the render module is not installed the report goes without
-pictures and says so, rather than drawing layouts a second way here.
+A thin adapter: the gridworld itself (figures 4.3, 4.5, 4.9) and the person's learned
+trajectories from each perspective, both written atomically by `render.save_png`.
 """
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 
-def render_available() -> bool:
-    """Whether `atepomdp.render` exists in this installation."""
-    return importlib.util.find_spec("atepomdp.render") is not None
-
-
-def layout_picture(layout: str, path: Path) -> Path | None:
-    """Draw one layout as PNG at `path` through `atepomdp.render`; None if unavailable."""
-    if not render_available():
-        return None
+def layout_pictures(layout_name: str, folder: Path) -> list[Path]:
+    """Write `<layout>.png` and `<layout>-trajectories.png` into `folder`; their paths."""
     from atepomdp import layouts, render
+    from atepomdp.behaviours import learn_behaviours
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.tmp.png")
-    render.render_png(layouts.load(layout), temporary)
-    temporary.replace(path)
-    return path
+    layout = layouts.load(layout_name)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    plain = render.save_png(render.figure([layout]), folder / f"{layout_name}.png")
+    paths = render.save_png(
+        render.behaviour_figure(learn_behaviours(layout)),
+        folder / f"{layout_name}-trajectories.png",
+    )
+    return [plain, paths]
