@@ -98,10 +98,14 @@ def test_grid_has_the_dissertations_columns() -> None:
     assert len({c.key for c in grid}) == len(grid)
 
 
-def test_seeds_depend_on_name_and_global_seed_only() -> None:
+def test_seeds_depend_on_layout_order_and_global_seed_only() -> None:
     grid = experiment_grid(["sample", "5x5a"])
     seeds = {c.key: configuration_seed(0, c) for c in grid}
-    assert len(set(seeds.values())) == len(grid)
+    # every team of one table meets the same episodes; tables differ
+    assert len(set(seeds.values())) == 4
+    for c in grid:
+        same_table = [d for d in grid if (d.layout, d.order) == (c.layout, c.order)]
+        assert {seeds[d.key] for d in same_table} == {seeds[c.key]}
     reordered = experiment_grid(["5x5a", "sample"])
     assert {c.key: configuration_seed(0, c) for c in reordered} == seeds
     c = grid[3]

@@ -1,9 +1,11 @@
 """The experiment grid of chapter 4: layouts × orders × teams × beliefs, each with its seed.
 
-A configuration's seed is derived from the global seed and the configuration's name
-alone (not from its position in the grid, nor the collision cost), so the same seed
+A configuration's seed is derived from the global seed, its layout and its order alone
+(not from its position in the grid, its team, nor the collision cost), so the same seed
 gives the same episodes whatever subset is run, in whatever order, with any --jobs;
-and the cost sweep re-simulates the same episodes at every cost c.
+every team of a table meets the same start cells and arranged orders (common random
+numbers: the teams' differences are not sampling noise of the orders); and the cost
+sweep re-simulates the same episodes at every cost c.
 """
 
 from __future__ import annotations
@@ -92,7 +94,7 @@ def experiment_grid(
 
 
 def configuration_seed(global_seed: int, config: Configuration) -> int:
-    """A 63-bit seed for one configuration, from the global seed and its name (not its cost)."""
-    name = f"{global_seed}|{config.layout}|{config.order}|{config.team}|{config.belief}"
+    """A 63-bit seed for one configuration, from the global seed, its layout and its order."""
+    name = f"{global_seed}|{config.layout}|{config.order}"
     digest = hashlib.sha256(name.encode()).digest()
     return int.from_bytes(digest[:8], "big") >> 1
