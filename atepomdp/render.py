@@ -210,12 +210,19 @@ def draw_layout(
             handles=handles,
             loc="upper center",
             bbox_to_anchor=(0.5, -0.02),
-            ncol=min(2 if len(handles) == 4 else 3, len(handles)),
+            ncol=_legend_columns(layout, len(handles)),
             frameon=False,
             fontsize=9,
             handlelength=1.6,
             columnspacing=1.2,
         )
+
+
+def _legend_columns(layout: Layout, entries: int) -> int:
+    """Legend columns under a panel: as many as fit its width, rows evened out."""
+    fit = max(1, min(3, layout.n_cols // 2))
+    rows = -(-entries // fit)
+    return max(1, -(-entries // rows))
 
 
 def _panel_grid(count: int) -> tuple[int, int]:
@@ -239,11 +246,15 @@ def figure(
     if not panels:
         raise RenderError("nothing to draw")
     n_rows, n_cols = _panel_grid(len(panels))
-    cell = 0.62
+    cell = 0.62  # inches per grid cell
     biggest = max(max(p[0].n_rows, p[0].n_cols) for p in panels)
-    has_legend = any(p[1] for p in panels)
-    width = n_cols * (biggest * cell + 0.9)
-    height = n_rows * (biggest * cell + (1.2 if has_legend else 0.6)) + (0.4 if title else 0)
+    legend_rows = max(
+        (-(-len(p[1]) // _legend_columns(p[0], len(p[1]))) for p in panels if p[1]), default=0
+    )
+    panel_width = biggest * cell + 0.5
+    panel_height = biggest * cell + 0.5 + (0.3 * legend_rows + 0.15 if legend_rows else 0)
+    width = n_cols * panel_width
+    height = n_rows * panel_height + (0.55 if title else 0)
     fig = Figure(figsize=(max(width, 4.2), height), dpi=150, layout="constrained")
     FigureCanvasAgg(fig)  # draw with Agg, whatever backend pyplot may be using
     axes = fig.subplots(n_rows, n_cols, squeeze=False)
