@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 from atepomdp import layouts
+from atepomdp.ate import build_ate_model
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.simulation import simulate
 from atepomdp.simulation.hrc import make_team, run_episode
-from atepomdp.simulation.policies import AtePolicies, incprune
+from atepomdp.simulation.policies import AtePolicies, grid, incprune, runtime_beliefs
 from atepomdp.simulation.world import World
 
 
@@ -130,3 +131,46 @@ def test_ate_runs_are_reproducible(sample, banks):
         for _ in range(2)
     ]
     assert runs[0] == runs[1]
+
+
+@pytest.fixture(scope="module")
+def grid_banks(sample, solver_binary, tmp_path_factory):
+    """Banks solved by the grid method at the run-time beliefs."""
+    _, behaviours = sample
+    cache = os.environ.get("ATEPOMDP_CACHE") or tmp_path_factory.mktemp("grid-solutions")
+    solve = grid(cache=cache, binary=str(solver_binary))
+    return {v: AtePolicies(behaviours, v, solve=solve) for v in ("D", "S")}
+
+
+@pytest.mark.parametrize("variant", ["D", "S"])
+def test_grid_is_exact_at_the_run_time_beliefs(sample, banks, grid_banks, variant):
+    """incprune's value function is the truth; grid must agree wherever a robot starts."""
+    _, behaviours = sample
+    for perspective in ("H", "A", "D"):
+        exact = banks[variant].get(perspective)[1]
+        points = grid_banks[variant].get(perspective)[1]
+        model = build_ate_model(behaviours, perspective, variant)
+        beliefs = runtime_beliefs(model)
+        assert np.allclose(points.value(beliefs), exact.value(beliefs), atol=1e-9)
+        assert len(points) < len(exact)
+
+
+@pytest.mark.parametrize(
+    ("team", "belief"),
+    [("ate-d", "partial"), ("ate-d", "full"), ("ate-s", "partial"), ("ate-s", "full")],
+)
+def test_grid_and_incprune_teams_behave_identically(sample, banks, grid_banks, team, belief):
+    layout, behaviours = sample
+    frames = [
+        simulate(
+            layout,
+            team=team,
+            belief=belief,
+            episodes=10,
+            seed=7,
+            behaviours=behaviours,
+            policies=lambda v, chosen=chosen: chosen[v],
+        ).to_csv(index=False)
+        for chosen in (banks, grid_banks)
+    ]
+    assert frames[0] == frames[1]

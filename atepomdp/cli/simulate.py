@@ -73,6 +73,14 @@ LABELS = {
 )
 @click.option("--trace", is_flag=True, help="Print the first episode step by step.")
 @click.option(
+    "--method",
+    type=click.Choice(["auto", "incprune", "grid"]),
+    default="auto",
+    show_default=True,
+    help="ATE models: incprune (exact), grid (exact at the run-time beliefs, fast), "
+    "auto (incprune up to 25 states, else grid).",
+)
+@click.option(
     "--pomdp-solve",
     "binary",
     type=click.Path(dir_okay=False),
@@ -90,6 +98,7 @@ def command(
     threshold: int,
     csv_path: Path | None,
     trace: bool,
+    method: str,
     binary: str | None,
 ) -> None:
     """Simulate a team on LAYOUT (a shipped name or a layout file) and summarise it."""
@@ -100,18 +109,6 @@ def command(
             "--team ate-s runs with --order random only: ATE-POMDP (S) selects tasks by its "
             "own preference and cannot uphold an arranged order (dissertation §4.1.2)"
         )
-    policies = None
-    if team in ATE_TEAMS:
-        from atepomdp.simulation.policies import AtePolicies, incprune
-
-        banks: dict[str, AtePolicies] = {}
-
-        def policies(variant: str) -> AtePolicies:
-            """The solved-policy bank of the team's variant (solved through the cache)."""
-            if variant not in banks:
-                banks[variant] = AtePolicies(behaviours, variant, solve=incprune(binary=binary))
-            return banks[variant]
-
     from atepomdp import layouts
     from atepomdp.behaviours import learn_behaviours
 
@@ -129,8 +126,9 @@ def command(
             collision_cost=collision_cost,
             threshold=threshold,
             behaviours=behaviours,
-            policies=policies,
             trace=lines,
+            method=method,
+            binary=binary,
         )
     except SimulationError as exc:
         raise click.UsageError(str(exc)) from None

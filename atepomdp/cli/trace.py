@@ -66,6 +66,14 @@ class _WaitUntilDone:
     help="Draw the beliefs, one panel per step.",
 )
 @click.option(
+    "--method",
+    type=click.Choice(["auto", "incprune", "grid"]),
+    default="auto",
+    show_default=True,
+    help="ATE models: incprune (exact), grid (exact at the run-time beliefs, fast), "
+    "auto (incprune up to 25 states, else grid).",
+)
+@click.option(
     "--pomdp-solve",
     "binary",
     type=click.Path(dir_okay=False),
@@ -81,6 +89,7 @@ def command(
     variant: str,
     policy: bool,
     png: Path | None,
+    method: str,
     binary: str | None,
 ) -> None:
     """Trace the belief of P's ATE-POMDP while the person does TASK."""
@@ -104,9 +113,9 @@ def command(
         )
     b0 = b_partial(model, k) if belief == "partial" else b_full(model)
     if policy:
-        from atepomdp.simulation.policies import incprune
+        from atepomdp.simulation.policies import solver_for
 
-        chooser = incprune(binary=binary)(model)
+        chooser = solver_for(method, binary=binary)(model)
     else:
         chooser = _WaitUntilDone()
     steps = list(

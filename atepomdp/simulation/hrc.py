@@ -63,8 +63,14 @@ def make_team(
     belief: str | None = None,
     threshold: int = 3,
     policies: Callable[[str], object] | None = None,
+    method: str = "auto",
+    binary: str | None = None,
 ) -> list[Teammate]:
-    """The teammates of a team, the observed person first."""
+    """The teammates of a team, the observed person first.
+
+    ATE teams get ``policies(variant)`` or else an `AtePolicies` bank solving with
+    ``method`` (auto / incprune / grid) and pomdp-solve ``binary``.
+    """
     if team == "none":
         return [Person("human")]
     if team == "human":
@@ -76,9 +82,9 @@ def make_team(
     if team in ATE_TEAMS:
         variant = "D" if team == "ate-d" else "S"
         if policies is None:
-            from atepomdp.simulation.policies import AtePolicies
+            from atepomdp.simulation.policies import AtePolicies, solver_for
 
-            bank: object = AtePolicies(behaviours, variant)
+            bank: object = AtePolicies(behaviours, variant, solve=solver_for(method, binary=binary))
         else:
             bank = policies(variant)
         return [Person("human"), AteRobot("robot", bank, belief or "partial")]
@@ -244,12 +250,14 @@ def simulate(
     behaviours: Behaviours | None = None,
     policies: Callable[[str], object] | None = None,
     trace: list[str] | None = None,
+    method: str = "auto",
+    binary: str | None = None,
 ) -> pd.DataFrame:
     """Run ``episodes`` episodes of a team; one row per episode and teammate.
 
     ``policies(variant)`` may supply the ATE robot's policy bank (default: `AtePolicies`
-    solving with the vendored pomdp-solve through the cache); ``trace`` collects one line
-    per step of the first episode.
+    solving with pomdp-solve by ``method`` through the cache, see `policies`); ``trace``
+    collects one line per step of the first episode.
     """
     check_configuration(team, order, belief)
     if episodes < 1:
@@ -259,7 +267,7 @@ def simulate(
     layout = layout if isinstance(layout, Layout) else layouts.load(layout)
     behaviours = behaviours or learn_behaviours(layout)
     belief = (belief or "partial") if team in ATE_TEAMS else None
-    mates = make_team(team, behaviours, belief, threshold, policies)
+    mates = make_team(team, behaviours, belief, threshold, policies, method, binary)
     rows = []
     for episode in range(episodes):
         setup = np.random.default_rng([seed, episode, 0])

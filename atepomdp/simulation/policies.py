@@ -3,21 +3,33 @@
 D: one model per perspective, holding the trajectories to every other object (the robot
 restricts its initial belief to the tasks still available, so one solved model serves every
 situation). S: one model per (perspective, remaining tasks), built on demand. Each model is
-solved with the vendored pomdp-solve, exact incremental pruning with horizon = longest
-trajectory + 2, through the on-disk `SolutionCache` (solve once, reuse in every later run),
-and kept in memory for the rest of the process.
+solved with the vendored pomdp-solve at horizon = longest trajectory + 2 through the
+on-disk `SolutionCache` (solve once, reuse in every later run), and kept in memory for the
+rest of the process. Method ``incprune`` is exact everywhere; ``grid`` backs up only at the
+beliefs the robots can start from and every belief reachable from them (pomdp-solve's
+``-fg_beliefs``), which is exact at every belief the simulation meets and takes a fraction
+of a second where incprune takes a minute (Sample's H model); ``auto`` (the default) uses
+incprune for models up to 25 states (all of Sample's) and grid above.
 """
 
 from __future__ import annotations
 
+import contextlib
+import itertools
 from collections.abc import Callable, Iterable
+
+import numpy as np
 
 from atepomdp.ate import AteModel, AteRewards, build_ate_model
 from atepomdp.behaviours import Behaviours
+from atepomdp.belief import BeliefError, b_full, b_partial
 from atepomdp.policy import AlphaVectorPolicy
 from atepomdp.solver.pomdpsolve import PomdpSolve
 
 Solve = Callable[[AteModel], AlphaVectorPolicy]
+METHODS = ("auto", "incprune", "grid")
+#: ``auto`` solves models up to this many states exactly (all of Sample's), larger by grid
+AUTO_MAX_STATES = 25
 
 
 def incprune(cache: object = True, binary: str | None = None) -> Solve:
@@ -29,6 +41,67 @@ def incprune(cache: object = True, binary: str | None = None) -> Solve:
         return solver.solve(model.pomdp).policy
 
     return solve
+
+
+def runtime_beliefs(model: AteModel, kinds: Iterable[str] = ("partial", "full")) -> np.ndarray:
+    """Every initial belief a robot can start this model with, one per row.
+
+    D restricts its belief to any subset of the model's tasks (its list; a reset's
+    "every task it has not done" is a subset too), S models hold exactly the remaining
+    tasks; ``b_partial`` also varies with the person's progress k. The grid method closes
+    this set under belief updates itself, so its backups are exact at every belief the
+    simulation meets.
+    """
+    tasks = model.tasks
+    if model.variant == "D":
+        subsets = [c for r in range(1, len(tasks) + 1) for c in itertools.combinations(tasks, r)]
+    else:
+        subsets = [tuple(tasks)]
+    longest = max(len(t) for t in model.trajectories)
+    rows: dict[bytes, np.ndarray] = {}
+    for subset in subsets:
+        candidates = []
+        if "partial" in kinds:
+            for k in range(longest + 1):
+                with contextlib.suppress(BeliefError):
+                    candidates.append(b_partial(model, k, subset))
+        if "full" in kinds:
+            candidates.append(b_full(model, subset))
+        for b in candidates:
+            rows.setdefault(np.round(b, 12).tobytes(), b)
+    return np.array(list(rows.values()))
+
+
+def grid(cache: object = True, binary: str | None = None) -> Solve:
+    """Point-based backups at the run-time beliefs (and all beliefs reachable from them)."""
+
+    def solve(model: AteModel) -> AlphaVectorPolicy:
+        """Run (or fetch from the cache) one grid solve seeded with the run-time beliefs."""
+        beliefs = runtime_beliefs(model)
+        solver = PomdpSolve(
+            method="grid",
+            horizon=model.horizon,
+            binary=binary,
+            cache=cache,
+            fg_beliefs=beliefs,
+            fg_points=max(10000, 50 * len(beliefs)),
+        )
+        return solver.solve(model.pomdp).policy
+
+    return solve
+
+
+def solver_for(method: str = "auto", cache: object = True, binary: str | None = None) -> Solve:
+    """The solve function of a method: ``incprune`` (exact everywhere), ``grid`` (exact at
+    the run-time beliefs, far faster), ``auto`` (incprune up to AUTO_MAX_STATES, else grid)."""
+    exact, points = incprune(cache=cache, binary=binary), grid(cache=cache, binary=binary)
+    if method == "incprune":
+        return exact
+    if method == "grid":
+        return points
+    if method == "auto":
+        return lambda model: (exact if model.pomdp.n_states <= AUTO_MAX_STATES else points)(model)
+    raise ValueError(f"unknown method {method!r} (methods: {', '.join(METHODS)})")
 
 
 class AtePolicies:
@@ -44,7 +117,7 @@ class AtePolicies:
     ) -> None:
         self.behaviours = behaviours
         self.variant = variant
-        self.solve = solve or incprune()
+        self.solve = solve or solver_for("auto")
         self.rewards = rewards
         self.preference = tuple(preference) if preference is not None else None
         self._solved: dict[
