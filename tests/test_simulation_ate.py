@@ -174,3 +174,33 @@ def test_grid_and_incprune_teams_behave_identically(sample, banks, grid_banks, t
         for chosen in (banks, grid_banks)
     ]
     assert frames[0] == frames[1]
+
+
+@pytest.fixture(scope="module")
+def grid_solve(solver_binary, tmp_path_factory):
+    cache = os.environ.get("ATEPOMDP_CACHE") or tmp_path_factory.mktemp("grid-all")
+    return grid(cache=cache, binary=str(solver_binary))
+
+
+@pytest.mark.parametrize("name", layouts.names())
+@pytest.mark.parametrize(
+    ("team", "order"), [("ate-d", "random"), ("ate-d", "arranged"), ("ate-s", "random")]
+)
+def test_ate_teams_run_on_every_layout(name, team, order, grid_solve):
+    """Every layout and order an ATE team supports, with the fast grid solves."""
+    layout = layouts.load(name)
+    behaviours = learn_behaviours(layout)
+    banks = {v: AtePolicies(behaviours, v, solve=grid_solve) for v in ("D", "S")}
+    for belief in ("partial", "full"):
+        frame = simulate(
+            layout,
+            team=team,
+            belief=belief,
+            order=order,
+            episodes=3,
+            behaviours=behaviours,
+            policies=lambda v: banks[v],
+        )
+        for _, episode in frame.groupby("episode"):
+            done = [t for c in episode["completed"] if c for t in c.split(",")]
+            assert sorted(done) == layout.tasks
