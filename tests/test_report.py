@@ -197,7 +197,22 @@ def test_write_report_files(frame: pd.DataFrame, tmp_path: Path) -> None:
     results = pd.concat([frame, arranged], ignore_index=True)
     sweep = results[results["team"] == "random"].assign(collision_cost=0)
     sweep["total_time"] -= sweep["collisions"]
-    solver = pd.DataFrame([dict(model="m1", method="incprune", vectors=3, seconds=0.1)])
+    solver = pd.DataFrame(
+        [
+            dict(
+                model="m1",
+                layout="sample",
+                variant="D",
+                perspective="H",
+                tasks="ABCD",
+                states=25,
+                method="incprune",
+                vectors=3,
+                seconds=0.1,
+                check=0.0,
+            )
+        ]
+    )
     source = tmp_path / "m1.alpha"
     source.write_text("0\n1 2\n\n")
     report = write_report(

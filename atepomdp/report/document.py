@@ -95,23 +95,38 @@ def report_markdown(inputs: ReportInputs) -> str:
 
 
 def _solver_section(solver: pd.DataFrame) -> list[str]:
-    """The per-model solver table: method, vectors, seconds, grid-vs-exact check."""
+    """Per-layout totals, then the D models and every checked or grid-solved model."""
     if solver.empty:
         return ["No models were solved (no ATE-POMDP team in this run)."]
     lines = [
-        "Each model was solved by the vendored pomdp-solve through the cache: exact "
-        "incremental pruning within the per-model budget, else the grid method seeded with "
-        "the beliefs the robot starts from. `check` compares a grid policy's values at those "
-        "beliefs with exact incprune's where both exist (largest absolute difference).",
+        "Each model was built, written and solved by the vendored pomdp-solve through the "
+        "cache: exact incremental pruning within the per-model budget, else the grid method "
+        "seeded with every belief the robot can start from (`seconds` then includes the "
+        "exact attempt). `check` is the largest |V_grid(b) − V_exact(b)| over those beliefs, "
+        "computed for the largest model of each perspective where exact incprune finished. "
+        "Every model is in `solver.csv`.",
         "",
+        "| layout | variant | models | incprune | grid | vectors (max) | seconds (sum) "
+        "| largest check |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
+    for (layout, variant), part in solver.groupby(["layout", "variant"], sort=False):
+        methods = part["method"].value_counts()
+        check = part["check"].dropna()
+        lines.append(
+            f"| {layout} | {variant} | {len(part)} | {methods.get('incprune', 0)} | "
+            f"{methods.get('grid', 0)} | {part['vectors'].max()} | {part['seconds'].sum():.1f} "
+            f"| {_fmt(float(check.abs().max())) if len(check) else ''} |"
+        )
+    shown = solver[
+        (solver["variant"] == "D") | solver["check"].notna() | (solver["method"] == "grid")
+    ]
+    lines += ["", "D models, and S models checked or solved by the grid method:", ""]
     columns = list(solver.columns)
     lines.append("| " + " | ".join(columns) + " |")
     lines.append("|" + "---|" * len(columns))
-    for row in solver.itertuples(index=False):
+    for row in shown.itertuples(index=False):
         lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
-    methods = solver["method"].value_counts() if "method" in solver else pd.Series(dtype=int)
-    lines += ["", "Methods: " + ", ".join(f"{m} {n}" for m, n in methods.items()) + "."]
     return lines
 
 

@@ -103,7 +103,7 @@ def total_time_figure(results: pd.DataFrame, layout: str, path: Path) -> Path:
 def cost_figure(curves: pd.DataFrame, lines: pd.DataFrame, layout: str, path: Path) -> Path:
     """Mean total time against collision cost c per order: re-simulated and eq. 4.1."""
     orders = _orders_present(curves, layout)
-    fig, axes = plt.subplots(1, len(orders), figsize=(6.5 * len(orders), 4.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(orders), figsize=(6.5 * len(orders), 5.6), squeeze=False)
     for ax, order in zip(axes[0], orders, strict=True):
         for team, belief in team_groups(order):
             sim = _select(curves, layout, order, team, belief)
@@ -134,17 +134,22 @@ def cost_figure(curves: pd.DataFrame, lines: pd.DataFrame, layout: str, path: Pa
         ax.set_ylabel("average total time (time steps)")
         ax.set_title(f"{order} order")
         ax.grid(alpha=0.3)
-        ax.legend(
-            fontsize=7,
-            loc="upper left",
-            title="solid: re-simulated, dashed: eq. 4.1",
-            title_fontsize=7,
-        )
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(
+        handles,
+        labels,
+        loc="lower center",
+        ncol=4,
+        fontsize=8,
+        title="solid with dots: re-simulated at each c;  dashed: eq. 4.1 from the c = 1 runs",
+        title_fontsize=8,
+        frameon=False,
+    )
     fig.suptitle(
         f"Figure {COST_FIGURES.get(layout, '')}: {layout} gridworld, "
-        "total time against collision cost"
+        "total time against collision cost (None: upper bound, Human: lower bound)"
     )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.11, 1, 1))
     return _save(fig, path)
 
 
