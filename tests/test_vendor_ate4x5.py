@@ -1,0 +1,154 @@
+"""The vendored pomdp-solve on the ATE-POMDP ate4x5 (25 states, gamma = 1), where the
+original is wrong: the exact parsimonious sets have 5, 84 and 1284 vectors at horizons
+1-3 (shared/reference/TIMINGS.md), horizons 1 and 2 equal an independent exact solver's
+value functions (reference/out/ate4x5-exact; its horizon-2 file is for gamma = 0.99, see
+below), and horizons 2 and 3 equal a brute-force expectimax written here. Also
+-time_limit and the grid seeded by -fg_beliefs."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_vendor_reference import _reference, assert_same_values, run_solver
+
+from atepomdp.model import TabularPOMDP
+from atepomdp.pomdpfile import read_pomdp
+from atepomdp.solver.files import AlphaVectors, read_alpha
+
+ATE = _reference() / "problems" / "ate4x5.POMDP"
+EXACT = _reference() / "out" / "ate4x5-exact"
+
+
+@pytest.fixture(scope="module")
+def ate_model() -> TabularPOMDP:
+    """ate4x5 as the package's own reader reads it."""
+    return read_pomdp(ATE)
+
+
+@pytest.fixture(scope="module")
+def h3_run(solver_binary: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One -horizon 3 -save_all run; its folder holds h.alpha1 .. h.alpha3."""
+    folder = tmp_path_factory.mktemp("ate_h3")
+    argv = [str(solver_binary), "-pomdp", str(ATE), "-o", str(folder / "h")]
+    proc, _ = run_solver([*argv, "-horizon", "3", "-save_all", "true"], folder)
+    assert proc.returncode == 0, proc.stderr
+    return folder
+
+
+def expectimax(model: TabularPOMDP, x: np.ndarray, horizon: int) -> np.ndarray:
+    """V_h at the rows of x by brute force over every action and observation.
+
+    x holds unnormalised beliefs: V_h is positively homogeneous, so the successor of x
+    after (a, z) is just x T_a diag(O_az), and its weight P(z) is carried inside."""
+    if horizon == 0:
+        return np.zeros(len(x))
+    best = np.full(len(x), -np.inf)
+    for a in range(len(model.actions)):
+        value = x @ model.R[a]
+        for z in range(len(model.observations)):
+            succ = (x @ model.T[a]) * model.O[a][:, z]
+            if np.any(succ > 0):
+                value = value + model.discount * expectimax(model, succ, horizon - 1)
+        best = np.maximum(best, value)
+    return best
+
+
+def ate_beliefs(n_states: int, seed: int = 7, count: int = 300) -> np.ndarray:
+    """Seeded beliefs: a third over all states, a third over the four start states, a
+    third over 1-4 random states (the shapes beliefs take in an ATE episode)."""
+    rng = np.random.default_rng(seed)
+    third = count // 3
+    full = rng.dirichlet(np.ones(n_states), size=third)
+    starts = np.zeros((third, n_states))
+    starts[:, [0, 6, 12, 18]] = rng.dirichlet(np.ones(4), size=third)
+    sparse = np.zeros((count - 2 * third, n_states))
+    for row in sparse:
+        k = int(rng.integers(1, 5))
+        row[rng.choice(n_states, size=k, replace=False)] = rng.dirichlet(np.ones(k))
+    return np.vstack([full, starts, sparse])
+
+
+def test_parsimonious_set_sizes(h3_run: Path) -> None:
+    """5, 84 and 1284 vectors at horizons 1, 2, 3 (the exact sets; the original: 1279 at 3)."""
+    sizes = [len(read_alpha(h3_run / f"h.alpha{k}").vectors) for k in (1, 2, 3)]
+    assert sizes == [5, 84, 1284]
+
+
+def test_horizon_1_matches_independent_exact_solver(h3_run: Path) -> None:
+    """Horizon 1 equals the independent exact incremental pruning's value function."""
+    ours = read_alpha(h3_run / "h.alpha1")
+    assert_same_values(ours, read_alpha(EXACT / "pyip_h1.alpha"), "ate4x5 horizon 1")
+
+
+def test_horizon_2_matches_independent_exact_solver(solver_binary: Path, tmp_path: Path) -> None:
+    """pyip_h2.alpha holds gamma = 0.99 values (its vectors read -1 + 0.99 * 10 = 8.9, and
+    it differs from gamma = 1 expectimax by up to 0.1), so it is compared with the same
+    model at gamma = 0.99: ate4x5.d099.POMDP, and ate4x5 with -discount 0.99."""
+    expected = read_alpha(EXACT / "pyip_h2.alpha")
+    d099 = _reference() / "problems" / "ate4x5.d099.POMDP"
+    for name, argv in (
+        ("d099", ["-pomdp", str(d099)]),
+        ("disc", ["-pomdp", str(ATE), "-discount", "0.99"]),
+    ):
+        cmd = [str(solver_binary), *argv, "-o", str(tmp_path / name), "-horizon", "2"]
+        proc, _ = run_solver(cmd, tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        assert_same_values(read_alpha(tmp_path / f"{name}.alpha"), expected, f"{name} horizon 2")
+
+
+def test_horizon_2_equals_expectimax(h3_run: Path, ate_model: TabularPOMDP) -> None:
+    """At gamma = 1, V_2 equals brute-force expectimax at the corners and 300 beliefs."""
+    beliefs = np.vstack([np.eye(25), ate_beliefs(25, seed=3)])
+    ours = read_alpha(h3_run / "h.alpha2").values(beliefs)
+    assert np.max(np.abs(ours - expectimax(ate_model, beliefs, 2))) <= 1e-9
+
+
+def test_horizon_3_equals_expectimax(h3_run: Path, ate_model: TabularPOMDP) -> None:
+    """At 300 beliefs and the corners, V_3 equals brute-force expectimax."""
+    beliefs = np.vstack([np.eye(25), ate_model.start, ate_beliefs(25)])
+    ours = read_alpha(h3_run / "h.alpha3").values(beliefs)
+    truth = expectimax(ate_model, beliefs, 3)
+    assert np.max(np.abs(ours - truth)) <= 1e-9
+
+
+def test_time_limit_writes_last_finished_epoch(
+    solver_binary: Path, h3_run: Path, tmp_path: Path
+) -> None:
+    """-time_limit stops the run (epoch 3 alone takes seconds), says so, and writes the
+    last finished epoch's set, which equals that epoch of a full run."""
+    argv = [str(solver_binary), "-pomdp", str(ATE), "-o", str(tmp_path / "t"), "-time_limit", "0.3"]
+    proc, _ = run_solver(argv, tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "Time limit" in proc.stdout
+    epochs = re.findall(r"Epoch: (\d+)\.\.\.(\d+) vectors", proc.stdout)
+    assert 1 <= len(epochs) <= 2, proc.stdout
+    last, size = (int(v) for v in epochs[-1])
+    written = read_alpha(tmp_path / "t.alpha")
+    assert len(written.vectors) == size
+    assert_same_values(written, read_alpha(h3_run / f"h.alpha{last}"), f"epoch {last}")
+
+
+def test_grid_is_exact_at_seeded_beliefs(
+    solver_binary: Path, h3_run: Path, ate_model: TabularPOMDP, tmp_path: Path
+) -> None:
+    """-method grid -fg_beliefs: the grid holds the seeds and all beliefs reachable from
+    them, so at the seeds its horizon-3 value is the exact one."""
+    seeds = np.vstack([ate_model.start, ate_beliefs(25, seed=11, count=9)])
+    path = tmp_path / "seeds.txt"
+    path.write_text("".join(" ".join(f"{p:.17g}" for p in b) + "\n" for b in seeds))
+    argv = [str(solver_binary), "-pomdp", str(ATE), "-o", str(tmp_path / "g"), "-method", "grid"]
+    proc, _ = run_solver([*argv, "-fg_beliefs", str(path), "-horizon", "3"], tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    points = int(re.search(r"Grid has (\d+) points", proc.stdout).group(1))
+    assert points < 10000, "the grid was truncated: not closed under reachability"
+    seeds = np.array([[float(t) for t in line.split()] for line in path.read_text().splitlines()])
+    grid_values = read_alpha(tmp_path / "g.alpha").values(seeds)
+    assert np.allclose(grid_values, expectimax(ate_model, seeds, 3), atol=1e-9)
+    exact: AlphaVectors = read_alpha(h3_run / "h.alpha3")
+    assert np.allclose(grid_values, exact.values(seeds), atol=1e-9)
+    # Away from the seeds a grid value is only a lower bound of the exact one.
+    others = ate_beliefs(25, seed=99, count=60)
+    assert np.all(read_alpha(tmp_path / "g.alpha").values(others) <= exact.values(others) + 1e-9)
