@@ -221,7 +221,10 @@ class AteRobot(Robot):
             self.repick = False
             return self._pick(self.inferred, "after the warning")
         if self.b is None and not self._initialise(view, self.perspective, reset=False):
-            return self._pick(self.inferred, "no model fits")
+            # its list fits no trajectory of its model: the person is elsewhere
+            self.resets += 1
+            if not self._initialise(view, view.person_place, reset=True):
+                return self._pick(self.inferred, "no model fits")
         assert self.model is not None and self.b is not None
         action = int(self.policy.action(self.b))  # type: ignore[attr-defined]
         if action == AteModel.WAIT:
