@@ -226,3 +226,22 @@ def test_summary_has_mean_and_population_sigma(sample):
     assert table.loc[("Acting Time", "mean"), "human"] == pytest.approx(acting.mean())
     assert table.loc[("Acting Time", "σ"), "human"] == pytest.approx(acting.std(ddof=0))
     assert pd.isna(table.loc[("Total Time", "mean"), "human2"])
+
+
+def test_distance_robot_reads_one_step_of_the_person(sample):
+    """H (2,2) -> (2,1): A and C both shrink from 4 to 3 <= 3; the tie goes to A by name."""
+    from atepomdp.simulation.teammates import DistanceRobot
+    from atepomdp.simulation.world import Body, View
+
+    layout, behaviours = sample
+    for arranged, expected in ((False, "B"), (True, "D")):
+        world = World(layout, behaviours, ["C", "A", "D", "B"], arranged=arranged)
+        robot = DistanceRobot("robot", threshold=3)
+        robot.begin(world, Body("robot", (2, 2), "H"), np.random.default_rng(0))
+        still = View(1, world, robot.body, None, (2, 2), (2, 2), "H", 0)
+        assert robot.think(still) is None  # nothing shrank
+        moved = View(2, world, robot.body, "left", (2, 1), (2, 2), "H", 0)
+        # random order: nearest other task to the robot at H (all at 4) by name: B;
+        # arranged: A leaves its list and the task after A in the order is D
+        assert robot.think(moved) == expected
+        assert ("A" in robot.todo) is (not arranged)
