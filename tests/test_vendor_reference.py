@@ -221,3 +221,49 @@ def test_bad_terminal_values_is_located(solver_binary: Path, tmp_path: Path) -> 
     assert proc.returncode != 0
     assert f"{bad}:5:5:" in proc.stderr
     assert not (tmp_path / "x.alpha").exists()
+
+
+SANITIZED_RUNS = {
+    "tiger-incprune-h10": ["tiger.aaai", "-horizon", "10"],
+    "tiger-enum-h8": ["tiger.aaai", "-method", "enum", "-horizon", "8"],
+    "tiger-grid": ["tiger.aaai", "-method", "grid"],
+    "tiger-bellman-h20": ["tiger.aaai", "-stop_criteria", "bellman", "-horizon", "20"],
+    "4x3-h5-saveall": ["4x3.95", "-horizon", "5", "-save_all", "true"],
+    "bridge-h10": ["bridge-repair", "-horizon", "10"],
+    "ate4x5-h2": ["ate4x5", "-horizon", "2"],
+    "ate4x5-grid-search-h3": ["ate4x5", "-method", "grid", "-fg_type", "search", "-horizon", "3"],
+    "1d-witness": ["1d", "-method", "witness"],
+}
+
+
+@pytest.mark.parametrize("name", sorted(SANITIZED_RUNS))
+def test_sanitizer_build_runs_clean(
+    name: str, solver_binary: Path, solver_binary_asan: Path, tmp_path: Path
+) -> None:
+    """The ASan + UBSan build solves without a report and writes what the -O2 build writes."""
+    problem, *options = SANITIZED_RUNS[name]
+    pomdp = _reference() / "problems" / f"{problem}.POMDP"
+    results = []
+    for binary, prefix in ((solver_binary, "plain"), (solver_binary_asan, "asan")):
+        argv = [str(binary), "-pomdp", str(pomdp), "-o", str(tmp_path / prefix), *options]
+        proc, _ = run_solver(argv, tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        assert "runtime error" not in proc.stderr and "Sanitizer" not in proc.stderr, proc.stderr
+        results.append(read_alpha(tmp_path / f"{prefix}.alpha"))
+    assert np.array_equal(results[0].actions, results[1].actions)
+    assert np.allclose(results[0].vectors, results[1].vectors, rtol=0, atol=1e-12)
+
+
+def test_c_driver_under_sanitizers(tmp_path: Path) -> None:
+    """vendor/pomdp-solve/tests/run_c_tests.sh: value iteration alone (no parser) on a
+    hand-built tiger, optimised and sanitized, against the original's outputs."""
+    script = REPO / "vendor" / "pomdp-solve" / "tests" / "run_c_tests.sh"
+    proc = subprocess.run(
+        ["bash", str(script), str(_reference().parent)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "TMPDIR": str(tmp_path)},
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stderr.count("matches") == 10
