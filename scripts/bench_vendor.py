@@ -1,0 +1,114 @@
+"""Benchmark the vendored pomdp-solve on the classic problems and ate4x5 to convergence.
+
+Prints one row per run: problem, method, horizon, vectors, wall seconds (median of 3),
+CPU seconds (median of 3), and the original pomdp-solve 5.5.2's wall time as
+shared/reference/TIMINGS.md records it. Usage:
+    python scripts/bench_vendor.py [--repeat 3] [--binary PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+BINARY = REPO / "vendor" / "pomdp-solve" / "build" / "pomdp-solve"
+
+
+@dataclass(frozen=True)
+class Case:
+    """One benchmark run and what the original cost on it (TIMINGS.md)."""
+
+    problem: str
+    method: str
+    horizon: int | None
+    original: str
+
+
+CASES = [
+    Case("tiger.aaai", "incprune", None, "0.30 s"),
+    Case("tiger.aaai", "witness", None, "0.62 s"),
+    Case("tiger.aaai", "enum", None, "0.16 s"),
+    Case("tiger.95", "incprune", None, "1.37 s"),
+    Case("tiger.95", "witness", None, "3.2 s"),
+    Case("tiger.95", "enum", None, "1.56 s"),
+    Case("1d", "incprune", None, "0.03 s"),
+    Case("1d", "enum", None, "0.07 s"),
+    Case("concert", "incprune", None, "0.01 s"),
+    Case("ejs1", "incprune", 10, "<= 0.1 s"),
+    Case("ejs2", "incprune", 10, "<= 0.1 s"),
+    Case("ejs3", "incprune", 10, "<= 0.1 s"),
+    Case("bridge-repair", "incprune", 10, "0.12 s"),
+    Case("4x3.95", "incprune", 5, "0.01 s"),
+    Case("ate4x5", "incprune", 3, "10.7 s (1279 vectors: wrong)"),
+    Case("ate4x5", "incprune", None, "never converges (~45 s/epoch)"),
+    Case("ate4x5.d099", "incprune", 8, "16 epochs in 9:50, not converged"),
+]
+
+
+def shared_dir() -> Path:
+    """shared/ beside the repository, or $ATEPOMDP_SHARED."""
+    override = os.environ.get("ATEPOMDP_SHARED")
+    return Path(override) if override else REPO.parent / "shared"
+
+
+def run_once(binary: Path, case: Case, folder: Path) -> tuple[float, float, int, int]:
+    """Solve once; returns wall seconds, CPU seconds, vectors and epochs."""
+    pomdp = shared_dir() / "reference" / "problems" / f"{case.problem}.POMDP"
+    argv = [str(binary), "-pomdp", str(pomdp), "-o", str(folder / "bench"), "-method", case.method]
+    if case.horizon is not None:
+        argv += ["-horizon", str(case.horizon)]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    proc = subprocess.run(argv, capture_output=True, text=True, check=False)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(argv)} failed ({proc.returncode}): {proc.stderr.strip()}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    epochs = re.findall(r"Epoch: (\d+)\.\.\.(\d+) vectors", proc.stdout)
+    last_epoch, vectors = (int(v) for v in epochs[-1]) if epochs else (0, 0)
+    return wall, cpu, vectors, last_epoch
+
+
+def main() -> int:
+    """Run every case `--repeat` times and print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--binary", type=Path, default=BINARY)
+    args = parser.parse_args()
+    if not args.binary.is_file():
+        print(f"solver not built at {args.binary}; run `make setup`", file=sys.stderr)
+        return 1
+    header = ("problem", "method", "horizon", "epochs", "vectors", "wall s", "cpu s", "original")
+    rows = [header]
+    with tempfile.TemporaryDirectory() as tmp:
+        for case in CASES:
+            runs = [run_once(args.binary, case, Path(tmp)) for _ in range(args.repeat)]
+            wall = statistics.median(r[0] for r in runs)
+            cpu = statistics.median(r[1] for r in runs)
+            horizon = str(case.horizon) if case.horizon is not None else "-"
+            rows.append(
+                (case.problem, case.method, horizon, str(runs[0][3]), str(runs[0][2]),
+                 f"{wall:.2f}", f"{cpu:.2f}", case.original)
+            )  # fmt: skip
+            print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
+    widths = [max(len(row[i]) for row in rows) for i in range(len(header))]
+    for k, row in enumerate(rows):
+        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)))
+        if k == 0:
+            print("  ".join("-" * w for w in widths))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
