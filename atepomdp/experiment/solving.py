@@ -227,12 +227,28 @@ def solve_model(
 
 
 def _solve_remembering(
-    spec: ModelSpec, solver: Solver, memory: dict[str, str], check: bool, folder: Path
+    spec: ModelSpec, solver: Solver, memory: dict[str, dict], check: bool, folder: Path
 ) -> tuple[dict, str, list[Path], str]:
-    """`solve_model` with the remembered method looked up by the model's decision key."""
+    """`solve_model`, or its remembered outcome when this exact model was solved before.
+
+    The memory (MODELS_DIR/methods.json) maps a model's decision key to the method chosen
+    and its table row; when the model's files are still in place nothing is solved again
+    (the simulation workers then fetch the policy from the solver cache).
+    """
     key = decision_key(build(spec), solver)
-    row, method, files = solve_model(spec, solver, memory.get(key), check, folder)
+    known = memory.get(key)
+    if isinstance(known, dict) and "row" in known:
+        files = [folder / f"{spec.name}.{suffix}" for suffix in ("POMDP", "alpha", "pg")]
+        if all(f.is_file() for f in files[:2]):
+            return dict(known["row"]), str(known["method"]), [f for f in files if f.is_file()], key
+    method = known.get("method") if isinstance(known, dict) else known  # older: the method
+    row, method, files = solve_model(spec, solver, method, check, folder)
     return row, method, files, key
+
+
+def _jsonable(row: dict) -> dict:
+    """A table row with NaN as None, for JSON."""
+    return {k: (None if isinstance(v, float) and v != v else v) for k, v in row.items()}
 
 
 def prepare_policies(
@@ -261,7 +277,7 @@ def prepare_policies(
             seen.add((spec.variant, spec.perspective))
             specs.append((spec, first))
     memory_path = Path(models_dir) / "methods.json"
-    memory: dict[str, str] = {}
+    memory: dict[str, dict] = {}
     if memory_path.is_file():
         try:
             memory = dict(json.loads(memory_path.read_text()))
@@ -284,9 +300,10 @@ def prepare_policies(
         rows.append(row)
         files += written
         solver.methods[spec.name] = method
-        memory[key] = method
+        memory[key] = {"method": method, "row": _jsonable(row)}
     if specs:
         memory_path.parent.mkdir(parents=True, exist_ok=True)
         write_atomic(memory_path, json.dumps(memory, indent=1, sort_keys=True) + "\n")
     table = pd.DataFrame(rows, columns=list(SOLVER_COLUMNS))
+    table["check"] = pd.to_numeric(table["check"], errors="coerce")
     return SolvedModels(table=table, solver=solver, files=files)
