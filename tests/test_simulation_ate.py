@@ -70,11 +70,8 @@ def test_d_partial_indicates_only_when_certain_and_is_never_wrong(sample, banks,
             assert mass == pytest.approx(1.0)  # SPEC §5: with the defaults D indicates when certain
             if seen:
                 assert task == _person_task_before(world.events, t)
-        if order == "random":
-            # its only collisions are races: the person claimed that task in that very step
-            for t, _who, kind, task in world.events:
-                if kind == "collision":
-                    assert (t, "human", "claim", task) in world.events
+        # certain indications plus the idle rule for the last task: it never collides
+        assert not [event for event in world.events if event[2] == "collision"]
 
 
 @pytest.mark.parametrize(

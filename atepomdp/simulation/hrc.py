@@ -207,7 +207,9 @@ def _turn_of_robot(
         task = body.task
         move = world.act(body)
         return "act", _describe_move(body, task, move.label, done_by), None
-    if robot.idle(view):
+    if robot.idle(view) or not world.free():
+        # Nothing left to claim: whoever took the last task completes it and the
+        # other teammate idles (dissertation §4.1.2), so it cannot collide on it.
         return "idle", "", None
     task = robot.think(view)
     note = robot.note
