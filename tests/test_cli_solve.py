@@ -76,6 +76,19 @@ def test_writes_files_and_prints_the_summary(
     assert err == ""  # not a terminal: no progress lines
 
 
+def test_progress_lines_on_a_terminal(
+    fake: Path,
+    tiger_copy: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    code, out, err = run(["solve", str(tiger_copy), "--pomdp-solve", str(fake)], capsys)
+    assert code == 0
+    assert err == "epoch 1: 9 vectors in 0.01 s\n"
+    assert "epoch 1:" not in out
+
+
 def test_default_prefix_is_beside_the_file(
     fake: Path, tiger_copy: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -170,17 +170,20 @@ def binary_help(binary: Path) -> str:
     st = binary.stat()
     key = (str(binary), st.st_mtime_ns, st.st_size)
     if key not in _HELP_CACHE:
-        try:
-            done = subprocess.run(
-                [str(binary), "-h"],
-                capture_output=True,
-                text=True,
-                timeout=30,
-                stdin=subprocess.DEVNULL,
-                errors="replace",
-            )
-        except (OSError, subprocess.TimeoutExpired) as exc:
-            raise SolverError(f"could not run {binary} -h: {exc}") from None
+        # in a scratch folder: the original may leave files where it runs
+        with tempfile.TemporaryDirectory(prefix="atepomdp-help-") as folder:
+            try:
+                done = subprocess.run(
+                    [str(binary), "-h"],
+                    capture_output=True,
+                    text=True,
+                    timeout=30,
+                    cwd=folder,
+                    stdin=subprocess.DEVNULL,
+                    errors="replace",
+                )
+            except (OSError, subprocess.TimeoutExpired) as exc:
+                raise SolverError(f"could not run {binary} -h: {exc}") from None
         _HELP_CACHE[key] = done.stdout + done.stderr
     return _HELP_CACHE[key]
 
