@@ -112,6 +112,20 @@ def test_time_limited_runs_are_not_kept(
     assert runs(fake) == 2
 
 
+def test_a_finished_run_serves_any_time_limit(
+    fake: Path, reference_dir: Path, tmp_path: Path
+) -> None:
+    store = tmp_path / "cache"
+    assert (
+        not PomdpSolve(binary=fake, cache=store, time_limit=5)
+        .solve(model(reference_dir))
+        .time_limited
+    )
+    assert PomdpSolve(binary=fake, cache=store, time_limit=100).solve(model(reference_dir)).cached
+    assert PomdpSolve(binary=fake, cache=store).solve(model(reference_dir)).cached
+    assert runs(fake) == 1
+
+
 def test_broken_entry_is_a_miss_and_is_repaired(
     fake: Path, reference_dir: Path, tmp_path: Path
 ) -> None:

@@ -447,9 +447,15 @@ class PomdpSolve:
         return extra
 
     def _key_options(self, inputs: Mapping[str, str]) -> dict[str, Any]:
-        """The cache key's view of the options: values as run, input files by content hash."""
+        """The cache key's view of the options: values as run, input files by content hash.
+
+        The time limit is left out: only runs that finished within it are stored, and those
+        are the same whatever the limit was.
+        """
         key: dict[str, Any] = {"method": self.method, "horizon": self.horizon}
         for name, value in self.options.items():
+            if name == "time_limit":
+                continue
             if name == "terminal_values":
                 value = _sha256(inputs[TERMINAL_NAME])
             elif name == "fg_beliefs":
