@@ -1,0 +1,162 @@
+"""Size and solve time of the full single ATE-POMDP and of location observations (issue 6)
+against the per-perspective models, on every layout (D variant unless --variant S).
+
+Per layout, four model sets: the per-perspective models (sizes summed, largest |Z|), the
+same with location observations, the full model, and the full model with location
+observations. For each: states, observations, non-zeros of T, O and R, the .POMDP file's
+bytes, the grid (search) method seeded with the run-time beliefs (b_full and every
+b_partial(k), for every set of remaining tasks; for the full model over the perspectives
+the person can then stand in), and exact incprune within a time limit ("did not finish in
+N s" otherwise). Times of a per-perspective set are summed. Prints a Markdown table.
+
+    .venv/bin/python scripts/bench_full_models.py [--time-limit 10] [--grid-time-limit 120]
+        [--layout sample ...] [--no-exact]
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import itertools
+import sys
+import time
+
+import numpy as np
+
+from atepomdp import layouts
+from atepomdp.ate import AteError, AteModel, FullAteModel, build_ate_model, build_full_ate_model
+from atepomdp.behaviours import Behaviours, learn_behaviours
+from atepomdp.belief import BeliefError, b_full, b_partial
+from atepomdp.errors import AtepomdpError
+from atepomdp.pomdpfile import format_pomdp
+from atepomdp.solver.pomdpsolve import PomdpSolve, SolverError
+
+COLUMNS = (
+    "layout",
+    "models",
+    "states",
+    "obs.",
+    "nnz T/O/R",
+    "bytes",
+    "seeds",
+    "grid s",
+    "incprune s",
+)
+
+
+def subsets(tasks: list[str] | tuple[str, ...]) -> list[tuple[str, ...]]:
+    """Every non-empty set of remaining tasks."""
+    return [c for r in range(1, len(tasks) + 1) for c in itertools.combinations(tasks, r)]
+
+
+def seeds(model: AteModel | FullAteModel) -> np.ndarray:
+    """The run-time beliefs of a D model: b_full and b_partial(k) per set of remaining tasks."""
+    rows = []
+    for group in subsets(model.tasks):
+        longest = max(len(t) for t in model.trajectories if t.task in group)
+        if isinstance(model, FullAteModel):
+            with contextlib.suppress(AteError):
+                rows.append(model.b_full(group))
+            for k in range(longest + 1):
+                with contextlib.suppress(AteError):
+                    rows.append(model.b_partial(k, group))
+        else:
+            rows.append(b_full(model, group))
+            for k in range(longest + 1):
+                with contextlib.suppress(BeliefError):
+                    rows.append(b_partial(model, k, group))
+    return np.unique(np.vstack(rows), axis=0)
+
+
+def timed(model: AteModel | FullAteModel, method: str, limit: float, beliefs=None) -> float:
+    """Wall seconds of one solve at horizon longest + 2; inf when it hit the time limit
+    (or was killed at it: the message goes to stderr)."""
+    options: dict = {"horizon": model.horizon, "time_limit": limit}
+    if beliefs is not None:
+        options.update(fg_type="search", fg_beliefs=beliefs)
+    started = time.perf_counter()
+    try:
+        solution = PomdpSolve(method, **options).solve(model.pomdp)
+    except SolverError as exc:  # killed at the deadline counts as not finished
+        print(f"{method}: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return float("inf")
+    elapsed = time.perf_counter() - started
+    return float("inf") if solution.time_limited else elapsed
+
+
+def seconds(total: float, limit: float) -> str:
+    """A summed time, or the time limit that a solve ran into."""
+    return f"did not finish in {limit:g} s" if total == float("inf") else f"{total:.2f}"
+
+
+def measure(name: str, label: str, models: list, args: argparse.Namespace) -> dict[str, str]:
+    """One table row for a set of models."""
+    pomdps = [m.pomdp for m in models]
+    nnz = [sum(int(np.count_nonzero(getattr(p, a))) for p in pomdps) for a in ("T", "O", "R")]
+    beliefs = [seeds(m) for m in models]
+    grid = sum(
+        timed(m, "grid", args.grid_time_limit, b) for m, b in zip(models, beliefs, strict=True)
+    )
+    row = {
+        "layout": name,
+        "models": label,
+        "states": str(sum(p.n_states for p in pomdps)),
+        "obs.": str(max(p.n_observations for p in pomdps)),
+        "nnz T/O/R": "/".join(map(str, nnz)),
+        "bytes": str(sum(len(format_pomdp(p).encode()) for p in pomdps)),
+        "seeds": str(sum(len(b) for b in beliefs)),
+        "grid s": seconds(grid, args.grid_time_limit),
+        "incprune s": "-",
+    }
+    if not args.no_exact:
+        exact = 0.0
+        for m in models:  # stop a set at its first unfinished model
+            exact += timed(m, "incprune", args.time_limit)
+            if exact == float("inf"):
+                break
+        row["incprune s"] = seconds(exact, args.time_limit)
+    print(" | ".join(row.values()), file=sys.stderr, flush=True)
+    return row
+
+
+def rows_of(name: str, args: argparse.Namespace) -> list[dict[str, str]]:
+    """The four model sets of one layout."""
+    layout = layouts.load(name)
+    behaviours: Behaviours = learn_behaviours(layout)
+    rows = []
+    for location in (False, True):
+        per = [
+            build_ate_model(behaviours, p, "D", location_observations=location)
+            for p in layout.perspectives()
+        ]
+        suffix = " + location" if location else ""
+        rows.append(measure(name, f"{len(per)} per perspective{suffix}", per, args))
+    for location in (False, True):
+        one = build_full_ate_model(behaviours, "D", location_observations=location)
+        suffix = " + location" if location else ""
+        rows.append(measure(name, f"full{suffix}", [one], args))
+    return rows
+
+
+def main() -> None:
+    """Measure the chosen layouts and print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--layout", action="append", choices=layouts.names())
+    parser.add_argument("--time-limit", type=float, default=10.0, help="incprune, s per model")
+    parser.add_argument("--grid-time-limit", type=float, default=120.0, help="grid, s per model")
+    parser.add_argument("--no-exact", action="store_true", help="skip incprune")
+    args = parser.parse_args()
+    rows = []
+    try:
+        for name in args.layout or layouts.names():
+            rows += rows_of(name, args)
+    except AtepomdpError as exc:
+        raise SystemExit(f"error: {exc}") from None
+    print("| " + " | ".join(COLUMNS) + " |")
+    print("|" + "---|" * len(COLUMNS))
+    for row in rows:
+        print("| " + " | ".join(row[c] for c in COLUMNS) + " |")
+
+
+if __name__ == "__main__":
+    main()
