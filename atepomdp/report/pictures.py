@@ -1,7 +1,8 @@
 """Layout pictures for the report, drawn by `atepomdp.render` (owned by the render module).
 
 A thin adapter: the gridworld itself (figures 4.3, 4.5, 4.9) and the person's learned
-trajectories from each perspective, both written atomically by `render.save_png`.
+trajectories from each perspective, both written atomically by `render.save_png`, and
+drawn again only when the layout file is newer than the pictures.
 """
 
 from __future__ import annotations
@@ -17,6 +18,12 @@ def layout_pictures(layout_name: str, folder: Path) -> list[Path]:
     layout = layouts.load(layout_name)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    wanted = [folder / f"{layout_name}.png", folder / f"{layout_name}-trajectories.png"]
+    source = Path(str(layout.source))
+    if source.is_file() and all(
+        p.is_file() and p.stat().st_mtime >= source.stat().st_mtime for p in wanted
+    ):
+        return wanted  # drawn by an earlier run from the same layout file
     plain = render.save_png(render.figure([layout]), folder / f"{layout_name}.png")
     paths = render.save_png(
         render.behaviour_figure(learn_behaviours(layout)),
