@@ -24,7 +24,6 @@ from pathlib import Path
 
 import pandas as pd
 
-
 VENDORED = Path(__file__).resolve().parents[1] / "vendor" / "pomdp-solve" / "build" / "pomdp-solve"
 
 
