@@ -71,6 +71,8 @@ def report_markdown(inputs: ReportInputs) -> str:
             )
     out += ["## Findings of §4.3", ""]
     out += _findings_section(inputs.results, tables)
+    out += ["", "## Resets of the ATE robots", ""]
+    out += _resets_section(inputs.results)
     out += ["", "## Tables", ""]
     for (layout, order), files in inputs.tables.items():
         number = DISSERTATION_TABLES.get((layout, order), "")
@@ -173,6 +175,26 @@ def _findings_section(results: pd.DataFrame, tables: pd.DataFrame) -> list[str]:
             details.append(f"- {case.where}: {mark}; {case.detail}{tail}")
         details.append("")
     return [*lines, "", *details]
+
+
+def _resets_section(results: pd.DataFrame) -> list[str]:
+    """Mean resets per episode of each ATE team (the robot re-initialised its model)."""
+    ate = results[results["team"].isin(["ate-d", "ate-s"])]
+    if ate.empty:
+        return ["No ATE-POMDP team in this run."]
+    episodes = ate.drop_duplicates(["layout", "order", "team", "belief", "episode"])
+    means = episodes.groupby(["layout", "order", "team", "belief"], sort=False)["resets"].mean()
+    lines = [
+        "A reset: the person was not where the robot's model assumed (an impossible "
+        "observation), so the robot loaded the model of the person's true perspective "
+        "(SPEC §7). Mean resets per episode:",
+        "",
+        "| layout | order | team | belief | resets |",
+        "|---|---|---|---|---:|",
+    ]
+    for (layout, order, team, belief), value in means.items():
+        lines.append(f"| {layout} | {order} | {team} | {belief} | {value:.2f} |")
+    return lines
 
 
 def relative(path: Path, root: Path) -> str:
