@@ -3,7 +3,7 @@ original is wrong: the exact parsimonious sets have 5, 84 and 1284 vectors at ho
 1-3 (shared/reference/TIMINGS.md), horizons 1 and 2 equal an independent exact solver's
 value functions (reference/out/ate4x5-exact; its horizon-2 file is for gamma = 0.99, see
 below), and horizons 2 and 3 equal a brute-force expectimax written here. Also
--time_limit and the grid seeded by -fg_beliefs."""
+-time_limit (on 4x3.95) and the grid seeded by -fg_beliefs."""
 
 from __future__ import annotations
 
@@ -114,21 +114,23 @@ def test_horizon_3_equals_expectimax(h3_run: Path, ate_model: TabularPOMDP) -> N
     assert np.max(np.abs(ours - truth)) <= 1e-9
 
 
-def test_time_limit_writes_last_finished_epoch(
-    solver_binary: Path, h3_run: Path, tmp_path: Path
-) -> None:
-    """-time_limit stops the run (epoch 3 alone takes seconds), says so, and writes the
-    last finished epoch's set, which equals that epoch of a full run."""
-    argv = [str(solver_binary), "-pomdp", str(ATE), "-o", str(tmp_path / "t"), "-time_limit", "0.3"]
-    proc, _ = run_solver(argv, tmp_path)
+def test_time_limit_writes_last_finished_epoch(solver_binary: Path, tmp_path: Path) -> None:
+    """-time_limit stops the run, says so, and writes the last finished epoch's set, which
+    equals a -horizon run to that epoch. ate4x5 converges too fast to be stopped, so this
+    uses 4x3.95, whose sets grow without end (1375 vectors at epoch 9)."""
+    pomdp = _reference() / "problems" / "4x3.95.POMDP"
+    base = [str(solver_binary), "-pomdp", str(pomdp)]
+    proc, _ = run_solver([*base, "-o", str(tmp_path / "t"), "-time_limit", "0.3"], tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "Time limit" in proc.stdout
     epochs = re.findall(r"Epoch: (\d+)\.\.\.(\d+) vectors", proc.stdout)
-    assert 1 <= len(epochs) <= 2, proc.stdout
+    assert epochs, proc.stdout
     last, size = (int(v) for v in epochs[-1])
     written = read_alpha(tmp_path / "t.alpha")
     assert len(written.vectors) == size
-    assert_same_values(written, read_alpha(h3_run / f"h.alpha{last}"), f"epoch {last}")
+    full, _ = run_solver([*base, "-o", str(tmp_path / "h"), "-horizon", str(last)], tmp_path)
+    assert full.returncode == 0, full.stderr
+    assert_same_values(written, read_alpha(tmp_path / "h.alpha"), f"epoch {last}")
 
 
 def test_grid_is_exact_at_seeded_beliefs(
@@ -152,3 +154,37 @@ def test_grid_is_exact_at_seeded_beliefs(
     # Away from the seeds a grid value is only a lower bound of the exact one.
     others = ate_beliefs(25, seed=99, count=60)
     assert np.all(read_alpha(tmp_path / "g.alpha").values(others) <= exact.values(others) + 1e-9)
+
+
+def one_step(model: TabularPOMDP, x: np.ndarray, v_next: AlphaVectors) -> np.ndarray:
+    """max_a [R_a . x + gamma sum_z V_next(x T_a diag(O_az))] at the rows of x."""
+    best = np.full(len(x), -np.inf)
+    for a in range(len(model.actions)):
+        value = x @ model.R[a]
+        for z in range(len(model.observations)):
+            succ = (x @ model.T[a]) * model.O[a][:, z]
+            value = value + model.discount * (succ @ v_next.vectors.T).max(axis=1)
+        best = np.maximum(best, value)
+    return best
+
+
+def test_converges_to_2004_vectors(
+    solver_binary: Path, h3_run: Path, ate_model: TabularPOMDP, tmp_path: Path
+) -> None:
+    """Without -horizon the run stops by itself once the set stops changing: 2004 vectors
+    at horizon 4 and again at 5. V_4 is the exact backup of V_3 (itself checked against
+    expectimax above), and the converged set is its own backup."""
+    argv = [str(solver_binary), "-pomdp", str(ATE), "-o", str(tmp_path / "c"), "-save_all", "true"]
+    proc, _ = run_solver(argv, tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    sizes = [int(v) for v in re.findall(r"Epoch: \d+\.\.\.(\d+) vectors", proc.stdout)]
+    assert sizes == [5, 84, 1284, 2004, 2004]
+    assert "[Converged" in proc.stdout
+    beliefs = np.vstack([np.eye(25), ate_model.start, ate_beliefs(25, seed=5)])
+    v3, v4 = read_alpha(h3_run / "h.alpha3"), read_alpha(tmp_path / "c.alpha4")
+    assert np.max(np.abs(v4.values(beliefs) - one_step(ate_model, beliefs, v3))) <= 1e-9
+    final = read_alpha(tmp_path / "c.alpha")
+    assert_same_values(final, v4, "converged set vs horizon 4")
+    assert np.max(np.abs(final.values(beliefs) - one_step(ate_model, beliefs, final))) <= 1e-9
+    # The value at the start belief: wait three times, then indicate (3 * -1 + 10).
+    assert final.values(ate_model.start)[0] == pytest.approx(7.0, abs=1e-9)
