@@ -151,6 +151,8 @@ def test_same_seed_same_tables_and_resume(run: tuple[Path, str], tmp_path: Path)
         output = _reproduce(second)
         assert "experiments: 1 configurations simulated, 13 resumed" in output
         assert "cost sweep: 0 configurations simulated, 10 resumed" in output
+        assert "0 reused" not in output and "partly warm run" in output
+        assert "warm run" in _reproduce(second).splitlines()[-1]
         for path in (out / "tables").iterdir():
             assert (second / "tables" / path.name).read_bytes() == path.read_bytes()
         other = _reproduce(tmp_path / "c", "--seed", "1")

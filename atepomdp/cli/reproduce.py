@@ -179,6 +179,14 @@ def command(
     click.echo(
         f"wrote {report} ({len(done.results)} episode rows, {len(done.sweep_results)} sweep rows)"
     )
+    models = len(done.solved.table)
+    click.echo(
+        f"solving: {models} models, {models - done.solved.reused} solved or fetched "
+        f"from the solver cache, {done.solved.reused} reused from this folder"
+    )
     for stage, (simulated, resumed) in bars.counts.items():
         click.echo(f"{stage}: {simulated} configurations simulated, {resumed} resumed")
-    click.echo(f"wall time {total:.1f} s ({stages})")
+    fresh = sum(s for s, _ in bars.counts.values()) + models - done.solved.reused
+    kept = sum(r for _, r in bars.counts.values()) + done.solved.reused
+    kind = "warm" if fresh == 0 else "cold" if kept == 0 else "partly warm"
+    click.echo(f"wall time {total:.1f} s, {kind} run ({stages})")

@@ -168,6 +168,7 @@ class SolvedModels:
     solver: Solver = field(default_factory=Solver)
     files: list[Path] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    reused: int = 0  # models taken from an earlier run (nothing solved, not even from cache)
 
 
 def _grid_check(solver: Solver, model: AteModel, exact: Solution) -> float:
@@ -240,7 +241,8 @@ def _solve_remembering(
     if isinstance(known, dict) and "row" in known:
         files = [folder / f"{spec.name}.{suffix}" for suffix in ("POMDP", "alpha", "pg")]
         if all(f.is_file() for f in files[:2]):
-            return dict(known["row"]), str(known["method"]), [f for f in files if f.is_file()], key
+            row = dict(known["row"], reused=True)
+            return row, str(known["method"]), [f for f in files if f.is_file()], key
     method = known.get("method") if isinstance(known, dict) else known  # older: the method
     row, method, files = solve_model(spec, solver, method, check, folder)
     return row, method, files, key
@@ -294,9 +296,10 @@ def prepare_policies(
             futures = {a[0].name: pool.submit(_solve_remembering, *a) for a in order}
             for name, future in futures.items():
                 results[name] = future.result()
-    rows, files = [], []
+    rows, files, reused = [], [], 0
     for spec, _ in specs:
         row, method, written, key = results[spec.name]
+        reused += bool(row.pop("reused", False))
         rows.append(row)
         files += written
         solver.methods[spec.name] = method
@@ -306,4 +309,4 @@ def prepare_policies(
         write_atomic(memory_path, json.dumps(memory, indent=1, sort_keys=True) + "\n")
     table = pd.DataFrame(rows, columns=list(SOLVER_COLUMNS))
     table["check"] = pd.to_numeric(table["check"], errors="coerce")
-    return SolvedModels(table=table, solver=solver, files=files)
+    return SolvedModels(table=table, solver=solver, files=files, reused=reused)
