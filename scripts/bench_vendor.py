@@ -51,7 +51,7 @@ CASES = [
     Case("4x3.95", "incprune", 5, "0.01 s"),
     Case("ate4x5", "incprune", 3, "10.7 s (1279 vectors: wrong)"),
     Case("ate4x5", "incprune", None, "never converges (~45 s/epoch)"),
-    Case("ate4x5.d099", "incprune", 8, "16 epochs in 9:50, not converged"),
+    Case("ate4x5.d099", "incprune", None, "16 epochs in 9:50, not converged"),
 ]
 
 
