@@ -64,9 +64,11 @@ class _Refuser:
     """Picklable: simulates the allowed keys, raises KeyboardInterrupt on any other."""
 
     def __init__(self, allowed: frozenset[str]) -> None:
+        """Remember which configurations may run."""
         self.allowed = allowed
 
     def __call__(self, config: Configuration, episodes: int, seed: int) -> pd.DataFrame:
+        """Simulate an allowed configuration, else stop as Ctrl-C would."""
         if config.key not in self.allowed:
             raise KeyboardInterrupt
         return fake_simulate(config, episodes, seed)
@@ -79,6 +81,7 @@ def no_simulation(config: Configuration, episodes: int, seed: int) -> pd.DataFra
 
 def test_grid_has_the_dissertations_columns() -> None:
     # tables 4.1/4.3–4.5/4.9/4.10 have 8 team groups, the arranged tables 6 (no S)
+    """The grid has the column groups of tables 4.1–4.12, S only in random order."""
     grid = experiment_grid()
     assert len(grid) == len(LAYOUTS) * (8 + 6)
     arranged = [c for c in grid if c.order == "arranged"]
@@ -99,6 +102,7 @@ def test_grid_has_the_dissertations_columns() -> None:
 
 
 def test_seeds_depend_on_layout_order_and_global_seed_only() -> None:
+    """Seeds follow the global seed, layout and order; not grid position, team or cost."""
     grid = experiment_grid(["sample", "5x5a"])
     seeds = {c.key: configuration_seed(0, c) for c in grid}
     # every team of one table meets the same episodes; tables differ
@@ -115,10 +119,12 @@ def test_seeds_depend_on_layout_order_and_global_seed_only() -> None:
 
 
 def _files(root: Path) -> dict[str, bytes]:
+    """Every file under a folder with its bytes."""
     return {p.relative_to(root).as_posix(): p.read_bytes() for p in root.rglob("*") if p.is_file()}
 
 
 def test_same_seed_same_bytes_whatever_jobs(tmp_path: Path) -> None:
+    """One process or two: the same frame and the same bytes on disk."""
     grid = experiment_grid(["sample"])
     one = run_configurations(
         grid, episodes=3, seed=5, store=tmp_path / "a", jobs=1, simulate=fake_simulate
@@ -139,6 +145,7 @@ def test_same_seed_same_bytes_whatever_jobs(tmp_path: Path) -> None:
 
 
 def test_interrupted_run_resumes_without_redoing(tmp_path: Path) -> None:
+    """After an interruption only the missing configurations run, and the result is as fresh."""
     grid = experiment_grid(["sample"], orders=["random"])
     store = store_folder(tmp_path, 2, 0)
     first = {c.key for c in grid[:3]}
@@ -167,6 +174,7 @@ def test_interrupted_run_resumes_without_redoing(tmp_path: Path) -> None:
 
 
 def test_parallel_interruption_keeps_finished_files(tmp_path: Path) -> None:
+    """An interrupted parallel run leaves only whole result files."""
     grid = experiment_grid(["sample"], orders=["arranged"])
     store = tmp_path / "s"
     with pytest.raises(KeyboardInterrupt):
@@ -181,7 +189,10 @@ def test_parallel_interruption_keeps_finished_files(tmp_path: Path) -> None:
 
 
 def test_a_result_without_the_needed_columns_is_refused(tmp_path: Path) -> None:
+    """A simulation frame without the issue's columns is a clear error."""
+
     def partial(config: Configuration, episodes: int, seed: int) -> pd.DataFrame:
+        """The fake simulation without its `resets` column."""
         return fake_simulate(config, episodes, seed).drop(columns=["resets"])
 
     with pytest.raises(ExperimentError, match="resets"):
@@ -193,6 +204,7 @@ def test_a_result_without_the_needed_columns_is_refused(tmp_path: Path) -> None:
 def test_equation_lines_are_completion_plus_cost_times_collisions() -> None:
     # two episodes at c0 = 1: totals 10 and 14 with 1 and 3 collisions
     # completion = mean(10-1, 14-3) = 10, slope = 2  ->  T(c) = 10 + 2c
+    """Eq. 4.1 worked by hand on two episodes."""
     frame = pd.DataFrame(
         dict(
             layout="sample",
@@ -213,6 +225,7 @@ def test_equation_lines_are_completion_plus_cost_times_collisions() -> None:
 
 def test_crossing_cost() -> None:
     # a: 18 + 0c, b: 14.6 + 0.35c  ->  a better above c = 3.4 / 0.35
+    """Where one eq. 4.1 line goes below another, worked by hand."""
     assert crossing_cost((18.0, 0.0), (14.6, 0.35)) == pytest.approx(3.4 / 0.35)
     assert crossing_cost((10.0, 1.0), (12.0, 0.5)) is None  # a better only below c = 4
     assert crossing_cost((10.0, 0.0), (12.0, 1.0)) == 0.0
@@ -220,6 +233,7 @@ def test_crossing_cost() -> None:
 
 
 def test_sweep_resimulates_robot_teams_with_the_same_episodes(tmp_path: Path) -> None:
+    """The sweep re-simulates robot teams only, with the c = 1 episodes' seeds."""
     base = experiment_grid(["sample"])
     costs = [0, 1, 2, 3]
     extra = sweep_grid(base, costs)

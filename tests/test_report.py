@@ -50,6 +50,7 @@ def _rows(team: str, belief: str, order: str, episodes: list[dict]) -> list[dict
 
 @pytest.fixture
 def frame() -> pd.DataFrame:
+    """Two episodes of four Sample teams with numbers chosen to check by hand."""
     rows = []
     rows += _rows(
         "none",
@@ -91,6 +92,7 @@ def frame() -> pd.DataFrame:
 
 
 def test_table_numbers_by_hand(frame: pd.DataFrame) -> None:
+    """Means, population σ, team-only and N/A cells, worked out by hand."""
     table = results_table(frame, "sample", "random")
     assert list(table.columns) == [
         ("None", "Human"),
@@ -117,6 +119,7 @@ def test_table_numbers_by_hand(frame: pd.DataFrame) -> None:
 
 
 def test_csv_markdown_latex_shapes(frame: pd.DataFrame) -> None:
+    """The three formats have the table's rows and columns."""
     table = results_table(frame, "sample", "random")
     back = pd.read_csv(io.StringIO(to_csv(table)), header=[0, 1], index_col=[0, 1])
     assert back.shape == (10, 7)
@@ -130,6 +133,7 @@ def test_csv_markdown_latex_shapes(frame: pd.DataFrame) -> None:
 
 
 def test_dissertation_transcription_against_the_text() -> None:
+    """Every transcribed value is on its source line; quoted averages agree."""
     tables = fnd.load_dissertation_tables()
     # 12 tables; random order: 15 teammate columns x 6 rows + 8 teams x 4 rows; arranged 11 / 6
     counts = tables.groupby("table").size()
@@ -162,6 +166,7 @@ def test_dissertation_transcription_against_the_text() -> None:
 
 
 def _num(cell: str) -> bool:
+    """Whether a table cell is a number."""
     try:
         float(cell)
     except ValueError:
@@ -170,6 +175,7 @@ def _num(cell: str) -> bool:
 
 
 def test_dissertation_table_shape_matches_ours() -> None:
+    """Tables 4.1 and 4.2 come back in our tables' shape with their values."""
     t41 = dissertation_table(fnd.load_dissertation_tables(), "sample", "random")
     assert t41.shape == (10, 15)
     assert t41.loc[("Total Time", "mean"), ("Distance", "Human")] == 14.95
@@ -180,6 +186,7 @@ def test_dissertation_table_shape_matches_ours() -> None:
 
 
 def test_findings_on_the_dissertations_numbers() -> None:
+    """The findings' tests, applied to the dissertation's numbers, agree with hand checks."""
     summary = fnd.summarise_dissertation(fnd.load_dissertation_tables())
     by = {f.key: f for f in fnd.FINDINGS}
     # S beats D in every random-order table (worked out by hand from tables 4.1, 4.3–4.5,
@@ -193,6 +200,7 @@ def test_findings_on_the_dissertations_numbers() -> None:
 
 
 def test_write_report_files(frame: pd.DataFrame, tmp_path: Path) -> None:
+    """write_report writes every file, with the numbers of the frames given."""
     arranged = frame[frame["team"] != "ate-d"].assign(order="arranged")
     results = pd.concat([frame, arranged], ignore_index=True)
     sweep = results[results["team"] == "random"].assign(collision_cost=0)

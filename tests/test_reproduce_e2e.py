@@ -42,6 +42,7 @@ GROUPS_RANDOM = [
 
 
 def _reproduce(out: Path, *extra: str) -> str:
+    """Run `atepomdp reproduce` on the reduced plan; its output."""
     result = CliRunner().invoke(cli, ["reproduce", "--out", str(out), *ARGS, *extra])
     assert result.exit_code == 0, result.output + repr(result.exception)
     return result.output
@@ -49,6 +50,7 @@ def _reproduce(out: Path, *extra: str) -> str:
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory: pytest.TempPathFactory, solver_binary: Path) -> tuple[Path, str]:
+    """One reduced reproduction with its own solver cache, shared by the tests."""
     root = tmp_path_factory.mktemp("e2e")
     mp = pytest.MonkeyPatch()
     mp.setenv("ATEPOMDP_CACHE", str(root / "cache"))
@@ -59,6 +61,7 @@ def run(tmp_path_factory: pytest.TempPathFactory, solver_binary: Path) -> tuple[
 
 
 def test_files_and_structure(run: tuple[Path, str]) -> None:
+    """Every output exists, with the tables', solver's and report's structure."""
     out, output = run
     assert "wrote" in output and "wall time" in output
     for order in ("random", "arranged"):
@@ -100,6 +103,7 @@ def test_files_and_structure(run: tuple[Path, str]) -> None:
 
 
 def test_tables_agree_with_the_episodes(run: tuple[Path, str]) -> None:
+    """Tables and sweep agree with episodes.csv; invariants of the standard hold."""
     out, _ = run
     episodes = pd.read_csv(out / "episodes.csv", keep_default_na=False)
     assert (episodes["collision_cost"] == 1).all()
@@ -136,6 +140,7 @@ def test_tables_agree_with_the_episodes(run: tuple[Path, str]) -> None:
 
 
 def test_same_seed_same_tables_and_resume(run: tuple[Path, str], tmp_path: Path) -> None:
+    """Same seed → same bytes; a missing result is all that is redone."""
     out, _ = run
     mp = pytest.MonkeyPatch()
     mp.setenv("ATEPOMDP_CACHE", str(out.parent / "cache"))

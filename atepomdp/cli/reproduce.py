@@ -47,11 +47,13 @@ class _Bars:
     """A click progress bar per stage on stderr, only when stderr is a terminal."""
 
     def __init__(self, enabled: bool) -> None:
+        """Bars only when `enabled` (stderr is a terminal and not --quiet)."""
         self.enabled = enabled
         self.bar = None
         self.counts: dict[str, list[int]] = {}  # stage -> [simulated, resumed]
 
     def __call__(self, stage: str, total: int) -> Callable[[Configuration, bool], None]:
+        """Start a stage's bar; returns the callback counting its configurations."""
         self.close()
         if self.enabled and total:
             self.bar = click.progressbar(
@@ -66,6 +68,7 @@ class _Bars:
         counts = self.counts.setdefault(stage, [0, 0])
 
         def done(config: Configuration, cached: bool) -> None:
+            """Count one finished configuration and advance the bar."""
             counts[1 if cached else 0] += 1
             if self.bar is not None:
                 self.bar.update(1, config.key)
@@ -73,6 +76,7 @@ class _Bars:
         return done
 
     def close(self) -> None:
+        """Finish the current bar, if any."""
         if self.bar is not None:
             self.bar.__exit__(None, None, None)
             self.bar = None

@@ -77,6 +77,7 @@ def run_reproduction(
         simulate = Simulation(solved.solver)
 
     def stage(name: str, configs: list[Configuration]) -> pd.DataFrame:
+        """Run one stage's configurations with its progress callback; time it."""
         began = time.perf_counter()
         on_done = progress(name, len(configs)) if progress is not None else None
         frame = run_configurations(
