@@ -20,6 +20,7 @@ import contextlib
 import itertools
 import sys
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -68,25 +69,43 @@ def seeds(model: AteModel | FullAteModel) -> np.ndarray:
     return np.unique(np.vstack(rows), axis=0)
 
 
-def timed(model: AteModel | FullAteModel, method: str, limit: float, beliefs=None) -> float:
-    """Wall seconds of one solve at horizon longest + 2; inf when it hit the time limit
-    (or was killed at it: the message goes to stderr)."""
+@dataclass(frozen=True)
+class Timing:
+    """Seconds of a solve (or a set of solves), or the reason it has none."""
+
+    seconds: float | None
+    reason: str = ""
+
+    def __add__(self, other: Timing) -> Timing:
+        """Times of a set of models add up; the first reason wins."""
+        if self.seconds is None:
+            return self
+        if other.seconds is None:
+            return other
+        return Timing(self.seconds + other.seconds)
+
+    def __str__(self) -> str:
+        return self.reason if self.seconds is None else f"{self.seconds:.2f}"
+
+
+def timed(model: AteModel | FullAteModel, method: str, limit: float, beliefs=None) -> Timing:
+    """One solve at horizon longest + 2: its wall seconds, or why it has none (the time
+    limit, a kill at it, or the solver's own failure such as memory; printed to stderr)."""
     options: dict = {"horizon": model.horizon, "time_limit": limit}
     if beliefs is not None:
         options.update(fg_type="search", fg_beliefs=beliefs)
     started = time.perf_counter()
     try:
         solution = PomdpSolve(method, **options).solve(model.pomdp)
-    except SolverError as exc:  # killed at the deadline counts as not finished
-        print(f"{method}: {str(exc).splitlines()[0]}", file=sys.stderr)
-        return float("inf")
-    elapsed = time.perf_counter() - started
-    return float("inf") if solution.time_limited else elapsed
-
-
-def seconds(total: float, limit: float) -> str:
-    """A summed time, or the time limit that a solve ran into."""
-    return f"did not finish in {limit:g} s" if total == float("inf") else f"{total:.2f}"
+    except SolverError as exc:
+        message = str(exc).splitlines()[0]
+        print(f"{method}: {message}", file=sys.stderr)
+        if "time limit" in message:
+            return Timing(None, f"did not finish in {limit:g} s")
+        return Timing(None, "failed: " + message.rsplit(": ", 1)[-1])
+    if solution.time_limited:
+        return Timing(None, f"did not finish in {limit:g} s")
+    return Timing(time.perf_counter() - started)
 
 
 def measure(name: str, label: str, models: list, args: argparse.Namespace) -> dict[str, str]:
@@ -94,9 +113,9 @@ def measure(name: str, label: str, models: list, args: argparse.Namespace) -> di
     pomdps = [m.pomdp for m in models]
     nnz = [sum(int(np.count_nonzero(getattr(p, a))) for p in pomdps) for a in ("T", "O", "R")]
     beliefs = [seeds(m) for m in models]
-    grid = sum(
-        timed(m, "grid", args.grid_time_limit, b) for m, b in zip(models, beliefs, strict=True)
-    )
+    grid = Timing(0.0)
+    for m, b in zip(models, beliefs, strict=True):
+        grid = grid + timed(m, "grid", args.grid_time_limit, b)
     row = {
         "layout": name,
         "models": label,
@@ -105,16 +124,16 @@ def measure(name: str, label: str, models: list, args: argparse.Namespace) -> di
         "nnz T/O/R": "/".join(map(str, nnz)),
         "bytes": str(sum(len(format_pomdp(p).encode()) for p in pomdps)),
         "seeds": str(sum(len(b) for b in beliefs)),
-        "grid s": seconds(grid, args.grid_time_limit),
+        "grid s": str(grid),
         "incprune s": "-",
     }
     if not args.no_exact:
-        exact = 0.0
+        exact = Timing(0.0)
         for m in models:  # stop a set at its first unfinished model
-            exact += timed(m, "incprune", args.time_limit)
-            if exact == float("inf"):
+            exact = exact + timed(m, "incprune", args.time_limit)
+            if exact.seconds is None:
                 break
-        row["incprune s"] = seconds(exact, args.time_limit)
+        row["incprune s"] = str(exact)
     print(" | ".join(row.values()), file=sys.stderr, flush=True)
     return row
 
