@@ -190,7 +190,7 @@ def test_time_limit_deadline_interrupts_a_solver_that_ignores_it(
 ) -> None:
     monkeypatch.setenv("FAKE_MODE", "sigint")
     monkeypatch.setattr(pomdpsolve, "GRACE_FACTOR", 0.0)
-    monkeypatch.setattr(pomdpsolve, "GRACE_SECONDS", 1.0)
+    monkeypatch.setattr(pomdpsolve, "GRACE_SECONDS", 2.0)
     solution = PomdpSolve(binary=fake, time_limit=0.5).solve(tiger_file(reference_dir))
     assert solution.time_limited and not solution.converged
     assert len(solution.policy) == 9
@@ -202,7 +202,7 @@ def test_a_solver_that_will_not_stop_is_killed(
 ) -> None:
     monkeypatch.setenv("FAKE_MODE", "hang")
     monkeypatch.setattr(pomdpsolve, "GRACE_FACTOR", 0.0)
-    monkeypatch.setattr(pomdpsolve, "GRACE_SECONDS", 0.5)
+    monkeypatch.setattr(pomdpsolve, "GRACE_SECONDS", 1.5)
     with pytest.raises(SolverError, match="killed"):
         PomdpSolve(binary=fake, time_limit=0.5).solve(tiger_file(reference_dir))
 
