@@ -7,6 +7,7 @@ main experiment at c = 1, then the robot teams at every other cost of the sweep.
 
 from __future__ import annotations
 
+import hashlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -51,6 +52,30 @@ class Reproduction:
     seconds: dict[str, float] = field(default_factory=dict)
 
 
+# the parts of the package that do not change a simulated episode
+_NOT_RESULTS = ("report", "cli", "data", "render.py", "__main__.py")
+
+
+def results_version(binary: str | None = None) -> str:
+    """A short hash of everything an episode depends on: the package's code and layouts
+    (not the report or the CLI) and the solver binary; names the run store, so results of
+    older code are never resumed as if they were current."""
+    from atepomdp.solver.cache import binary_identity
+    from atepomdp.solver.pomdpsolve import find_binary
+
+    package = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*")):
+        relative = path.relative_to(package)
+        if not path.is_file() or path.suffix not in (".py", ".txt"):
+            continue
+        if relative.parts[0] in _NOT_RESULTS or "__pycache__" in relative.parts:
+            continue
+        digest.update(relative.as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    digest.update(binary_identity(find_binary(binary)).encode())
+    return digest.hexdigest()[:12]
+
+
 def configurations(plan: Plan) -> tuple[list[Configuration], list[Configuration]]:
     """The main grid at the base cost, and the sweep's extra configurations."""
     base = experiment_grid(plan.layouts, collision_cost=plan.base_cost)
@@ -66,7 +91,7 @@ def run_reproduction(
 ) -> Reproduction:
     """Run every stage of the plan (resuming from the store) and return its numbers."""
     base, sweep = configurations(plan)
-    store = store_folder(Path(plan.out) / "runs", plan.episodes, plan.seed)
+    store = store_folder(Path(plan.out) / "runs", plan.episodes, plan.seed, results_version())
     seconds: dict[str, float] = {}
 
     started = time.perf_counter()

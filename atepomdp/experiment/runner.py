@@ -42,9 +42,10 @@ class ExperimentError(AtepomdpError):
     """An experiment could not run or its result is not what the report needs."""
 
 
-def store_folder(root: Path, episodes: int, seed: int) -> Path:
-    """Where the per-configuration results of one (episodes, seed) pair live."""
-    return Path(root) / f"episodes{episodes}-seed{seed}"
+def store_folder(root: Path, episodes: int, seed: int, version: str = "") -> Path:
+    """Where the per-configuration results of one (episodes, seed, code version) live."""
+    tail = f"-{version}" if version else ""
+    return Path(root) / f"episodes{episodes}-seed{seed}{tail}"
 
 
 def result_path(store: Path, config: Configuration) -> Path:

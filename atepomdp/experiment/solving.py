@@ -4,9 +4,10 @@ For each layout the D models (one per perspective) and the S models (one per per
 and set of remaining tasks) are built with `atepomdp.ate`, written as `.POMDP`, and
 solved with the vendored pomdp-solve through the solution cache: exact incremental
 pruning within a per-model time budget, else the grid method seeded with every belief
-the robot can start from (b_partial at every k and b_full, over every subset of the
-tasks). Where exact incprune finished, the grid policy of the largest models is solved
-too and its values at those beliefs are compared with the exact ones.
+the robot can start from (`atepomdp.simulation.policies.runtime_beliefs`, with that
+module's grid options, so its cache entries are the simulation's own). Where exact
+incprune finished, the grid policy of the largest models is solved too and its values
+at those beliefs are compared with the exact ones.
 
 The simulation owns how a robot uses its policies (`atepomdp.simulation.policies`); this
 module only supplies the `solve` function of its policy bank (`Solver.solve`), so the
@@ -30,7 +31,6 @@ import pandas as pd
 from atepomdp import layouts
 from atepomdp.ate import AteModel, build_ate_model
 from atepomdp.behaviours import learn_behaviours
-from atepomdp.belief import BeliefError, b_full, b_partial
 from atepomdp.experiment.grid import Configuration
 from atepomdp.policy import AlphaVectorPolicy
 from atepomdp.pomdpfile import format_pomdp, write_pomdp
@@ -98,20 +98,10 @@ def build(spec: ModelSpec) -> AteModel:
 
 
 def start_beliefs(model: AteModel) -> np.ndarray:
-    """Every belief the robot can start this model from: b_partial(k) and b_full, per subset."""
-    rows: dict[bytes, np.ndarray] = {}
-    longest = max(len(t) for t in model.trajectories)
-    for size in range(1, len(model.tasks) + 1):
-        for subset in itertools.combinations(model.tasks, size):
-            candidates = [b_full(model, subset)]
-            for k in range(longest + 1):
-                try:
-                    candidates.append(b_partial(model, k, subset))
-                except BeliefError:
-                    continue
-            for b in candidates:
-                rows.setdefault(np.round(b, 12).tobytes(), b)
-    return np.array([rows[key] for key in sorted(rows)])
+    """Every belief the robot can start this model from (the simulation's own definition)."""
+    from atepomdp.simulation.policies import runtime_beliefs
+
+    return runtime_beliefs(model)
 
 
 @dataclass(frozen=True)
@@ -134,13 +124,15 @@ class Solver:
 
     def options(self, model: AteModel, method: str) -> PomdpSolve:
         """The exact solver options for one model and method (the cache key depends on them)."""
-        if method == "grid":
+        if method == "grid":  # the options of `atepomdp.simulation.policies.grid`
+            beliefs = start_beliefs(model)
             return PomdpSolve(
                 method="grid",
                 horizon=model.horizon,
                 binary=self.binary,
                 cache=True,
-                fg_beliefs=start_beliefs(model),
+                fg_beliefs=beliefs,
+                fg_points=max(10000, 50 * len(beliefs)),
             )
         return PomdpSolve(
             method="incprune",
