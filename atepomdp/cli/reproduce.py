@@ -109,7 +109,7 @@ class _Bars:
     type=click.IntRange(min=1),
     default=1,
     show_default=True,
-    help="Worker processes for the simulations.",
+    help="Worker processes for the solves and the simulations.",
 )
 @click.option(
     "--seed",
