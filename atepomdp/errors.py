@@ -10,8 +10,13 @@ class AtepomdpError(Exception):
 class LocatedError(AtepomdpError):
     """An error at a place in a file: ``FILE:LINE:COL: message`` (line and column 1-based)."""
 
-    def __init__(self, message: str, file: str | None = None, line: int | None = None,
-                 column: int | None = None) -> None:
+    def __init__(
+        self,
+        message: str,
+        file: str | None = None,
+        line: int | None = None,
+        column: int | None = None,
+    ) -> None:
         self.message = message
         self.file = file
         self.line = line
