@@ -3,7 +3,9 @@
 The table has the metrics of tables 4.1–4.12 (mean and σ over the episodes) per teammate;
 ``--csv`` writes one row per episode and teammate; ``--trace`` prints the first episode
 step by step (who thinks, who acts where, the robot's belief, each collision). The ATE
-teams solve their models with pomdp-solve once and reuse them from the on-disk cache.
+teams solve their models with pomdp-solve once and reuse them from the on-disk cache;
+``ate-d-full`` / ``ate-s-full`` think with the full ATE-POMDP of every perspective
+(no perspective oracle).
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ LABELS = {
     "distance": "Distance",
     "ate-d": "ATE-POMDP (D)",
     "ate-s": "ATE-POMDP (S)",
+    "ate-d-full": "ATE-POMDP (D, full)",
+    "ate-s-full": "ATE-POMDP (S, full)",
 }
 
 
@@ -104,9 +108,9 @@ def command(
     """Simulate a team on LAYOUT (a shipped name or a layout file) and summarise it."""
     if belief is not None and team not in ATE_TEAMS:
         raise click.UsageError(f"--belief applies to the ATE teams only, not to {team!r}")
-    if team == "ate-s" and order == "arranged":
+    if team in ("ate-s", "ate-s-full") and order == "arranged":
         raise click.UsageError(
-            "--team ate-s runs with --order random only: ATE-POMDP (S) selects tasks by its "
+            f"--team {team} runs with --order random only: ATE-POMDP (S) selects tasks by its "
             "own preference and cannot uphold an arranged order (dissertation §4.1.2)"
         )
     from atepomdp import layouts

@@ -11,6 +11,7 @@ from __future__ import annotations
 from atepomdp.simulation.hrc import (
     ATE_TEAMS,
     BELIEFS,
+    FULL_TEAMS,
     ORDERS,
     TEAMS,
     check_configuration,
@@ -25,6 +26,7 @@ __all__ = [
     "ATE_TEAMS",
     "BELIEFS",
     "EPISODE_COLUMNS",
+    "FULL_TEAMS",
     "ORDERS",
     "TEAMS",
     "SimulationError",

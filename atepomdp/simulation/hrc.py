@@ -28,14 +28,25 @@ from atepomdp.simulation.metrics import episode_frame
 from atepomdp.simulation.teammates import (
     AteRobot,
     DistanceRobot,
+    FullAteRobot,
     Person,
     RandomRobot,
     Teammate,
 )
 from atepomdp.simulation.world import Body, SimulationError, View, World
 
-TEAMS: tuple[str, ...] = ("none", "human", "random", "distance", "ate-d", "ate-s")
-ATE_TEAMS = frozenset({"ate-d", "ate-s"})
+TEAMS: tuple[str, ...] = (
+    "none",
+    "human",
+    "random",
+    "distance",
+    "ate-d",
+    "ate-s",
+    "ate-d-full",
+    "ate-s-full",
+)
+ATE_TEAMS = frozenset({"ate-d", "ate-s", "ate-d-full", "ate-s-full"})
+FULL_TEAMS = frozenset({"ate-d-full", "ate-s-full"})
 ORDERS: tuple[str, ...] = ("random", "arranged")
 BELIEFS: tuple[str, ...] = ("partial", "full")
 MAX_STEPS = 10_000  # a guard against a bug, far beyond any real episode
@@ -49,7 +60,7 @@ def check_configuration(team: str, order: str, belief: str | None) -> None:
         raise SimulationError(f"unknown order {order!r} (orders: {', '.join(ORDERS)})")
     if belief is not None and belief not in BELIEFS:
         raise SimulationError(f"unknown belief {belief!r} (beliefs: {', '.join(BELIEFS)})")
-    if team == "ate-s" and order == "arranged":
+    if team in ("ate-s", "ate-s-full") and order == "arranged":
         raise SimulationError(
             "ATE-POMDP (S) runs in random order only: it selects tasks by its own preference "
             "and cannot uphold an arranged order without certainty of the person's task "
@@ -69,7 +80,8 @@ def make_team(
     """The teammates of a team, the observed person first.
 
     ATE teams get ``policies(variant)`` or else an `AtePolicies` bank solving with
-    ``method`` (auto / incprune / grid) and pomdp-solve ``binary``.
+    ``method`` (auto / incprune / grid) and pomdp-solve ``binary``; the full teams get
+    ``policies("D-full")`` / ``policies("S-full")`` or else a `FullAtePolicies` bank.
     """
     if team == "none":
         return [Person("human")]
@@ -79,6 +91,16 @@ def make_team(
         return [Person("human"), RandomRobot("robot")]
     if team == "distance":
         return [Person("human"), DistanceRobot("robot", threshold)]
+    if team in FULL_TEAMS:
+        variant = "D" if team == "ate-d-full" else "S"
+        if policies is None:
+            from atepomdp.simulation.policies import FullAtePolicies, solver_for
+
+            solve = solver_for(method, binary=binary)
+            full_bank: object = FullAtePolicies(behaviours, variant, solve=solve)
+        else:
+            full_bank = policies(f"{variant}-full")
+        return [Person("human"), FullAteRobot("robot", full_bank, belief or "partial")]
     if team in ATE_TEAMS:
         variant = "D" if team == "ate-d" else "S"
         if policies is None:

@@ -10,6 +10,11 @@ beliefs the robots can start from and every belief reachable from them (pomdp-so
 ``-fg_beliefs``), which is exact at every belief the simulation meets and takes a fraction
 of a second where incprune takes a minute (Sample's H model); ``auto`` (the default) uses
 incprune for models up to 25 states (all of Sample's) and grid above.
+
+Full models (issue 6, `FullAtePolicies`): D uses one `FullAteModel` of every perspective
+and task for the whole episode; S one per remaining-task set (its ``assist_X`` reward
+cannot tell a completed object from a free one, so the set must be the model's). Their
+grid seeds (`full_runtime_beliefs`) are every belief the full robots can start from.
 """
 
 from __future__ import annotations
@@ -20,13 +25,20 @@ from collections.abc import Callable, Iterable
 
 import numpy as np
 
-from atepomdp.ate import AteModel, AteRewards, build_ate_model
+from atepomdp.ate import (
+    AteError,
+    AteModel,
+    AteRewards,
+    FullAteModel,
+    build_ate_model,
+    build_full_ate_model,
+)
 from atepomdp.behaviours import Behaviours
 from atepomdp.belief import BeliefError, b_full, b_partial
 from atepomdp.policy import AlphaVectorPolicy
 from atepomdp.solver.pomdpsolve import PomdpSolve
 
-Solve = Callable[[AteModel], AlphaVectorPolicy]
+Solve = Callable[[AteModel | FullAteModel], AlphaVectorPolicy]
 METHODS = ("auto", "incprune", "grid")
 #: ``auto`` solves models up to this many states exactly (all of Sample's), larger by grid
 AUTO_MAX_STATES = 25
@@ -35,7 +47,7 @@ AUTO_MAX_STATES = 25
 def incprune(cache: object = True, binary: str | None = None) -> Solve:
     """Exact incremental pruning at the model's horizon, through the solution cache."""
 
-    def solve(model: AteModel) -> AlphaVectorPolicy:
+    def solve(model: AteModel | FullAteModel) -> AlphaVectorPolicy:
         """Run (or fetch from the cache) one exact solve."""
         solver = PomdpSolve(method="incprune", horizon=model.horizon, binary=binary, cache=cache)
         return solver.solve(model.pomdp).policy
@@ -72,12 +84,52 @@ def runtime_beliefs(model: AteModel, kinds: Iterable[str] = ("partial", "full"))
     return np.array(list(rows.values()))
 
 
+def _subsets(items: Iterable[str]) -> list[tuple[str, ...]]:
+    """Every non-empty subset of ``items`` (in their order)."""
+    items = list(items)
+    return [c for r in range(1, len(items) + 1) for c in itertools.combinations(items, r)]
+
+
+def full_runtime_beliefs(model: FullAteModel) -> np.ndarray:
+    """Every initial belief a full robot (`FullAteRobot`) can start ``model`` with, a row each.
+
+    Task sets: any subset of the model's tasks for D (its list plus contested tasks), the
+    model's own set for S. Perspective sets: each single perspective (the start, or the
+    task it inferred), for S also every set of tasks (the support of an uncertain
+    inference), and all perspectives (the widened belief after a reset). For each, b_full
+    and b_partial at every k. A superset of what the robot meets; the grid closes it under
+    belief updates.
+    """
+    tasks = list(model.tasks)
+    subsets = _subsets(tasks) if model.variant == "D" else [tuple(tasks)]
+    wheres: list[tuple[str, ...]] = [(p,) for p in model.perspectives]
+    if model.variant == "S":
+        wheres += [u for u in _subsets(tasks) if len(u) > 1]
+    wheres.append(tuple(model.perspectives))
+    longest = max(len(t) for t in model.trajectories)
+    rows: dict[bytes, np.ndarray] = {}
+    for subset in subsets:
+        for where in wheres:
+            candidates = []
+            for k in range(longest + 1):
+                with contextlib.suppress(AteError):
+                    candidates.append(model.b_partial(k, subset, where))
+            with contextlib.suppress(AteError):
+                candidates.append(model.b_full(subset, where))
+            for b in candidates:
+                rows.setdefault(np.round(b, 12).tobytes(), b)
+    return np.array(list(rows.values()))
+
+
 def grid(cache: object = True, binary: str | None = None) -> Solve:
     """Point-based backups at the run-time beliefs (and all beliefs reachable from them)."""
 
-    def solve(model: AteModel) -> AlphaVectorPolicy:
+    def solve(model: AteModel | FullAteModel) -> AlphaVectorPolicy:
         """Run (or fetch from the cache) one grid solve seeded with the run-time beliefs."""
-        beliefs = runtime_beliefs(model)
+        if isinstance(model, FullAteModel):
+            beliefs = full_runtime_beliefs(model)
+        else:
+            beliefs = runtime_beliefs(model)
         solver = PomdpSolve(
             method="grid",
             horizon=model.horizon,
@@ -152,3 +204,45 @@ class AtePolicies:
     def __len__(self) -> int:
         """How many models have been solved (or fetched) so far."""
         return len(self._solved)
+
+
+class FullAtePolicies(AtePolicies):
+    """A bank of solved full ATE-POMDPs of one layout and variant: ``get(tasks)``.
+
+    D: one model of every perspective and task (``tasks`` is ignored); S: one model of
+    every perspective per remaining-task set. Solved with ``solve`` (default grid: exact
+    incprune does not finish on full models) through the same cache as `AtePolicies`.
+    """
+
+    def __init__(
+        self,
+        behaviours: Behaviours,
+        variant: str = "D",
+        solve: Solve | None = None,
+        rewards: AteRewards | None = None,
+        preference: Iterable[str] | None = None,
+    ) -> None:
+        super().__init__(behaviours, variant, solve or grid(), rewards, preference)
+        self._full: dict[tuple[str, ...] | None, tuple[FullAteModel, AlphaVectorPolicy]] = {}
+
+    def get(  # type: ignore[override]
+        self, tasks: Iterable[str] | None = None
+    ) -> tuple[FullAteModel, AlphaVectorPolicy]:
+        """The full model (of ``tasks`` for S) and its solved policy, solved on first use."""
+        key = None if self.variant == "D" or tasks is None else tuple(sorted(set(tasks)))
+        found = self._full.get(key)
+        if found is None:
+            model = build_full_ate_model(
+                self.behaviours,
+                self.variant,
+                tasks=key,
+                rewards=self.rewards,
+                preference=self.preference,
+            )
+            found = (model, self.solve(model))
+            self._full[key] = found
+        return found
+
+    def __len__(self) -> int:
+        """How many full models have been solved (or fetched) so far."""
+        return len(self._full)

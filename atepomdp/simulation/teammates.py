@@ -17,7 +17,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from atepomdp.ate import AteModel
+from atepomdp.ate import AteError, AteModel, FullAteModel
 from atepomdp.belief import (
     BeliefError,
     DiscreteUpdater,
@@ -341,6 +341,163 @@ class AteRobot(Robot):
         """The belief's support, for the trace."""
         assert self.model is not None and self.b is not None
         shown = support(self.b, self.model.pomdp.states)
+        text = " ".join(f"{s}:{p:.2f}" for s, p in list(shown.items())[:6])
+        more = f" (+{len(shown) - 6})" if len(shown) > 6 else ""
+        return f"b[{self.perspective}] {text}{more}"
+
+
+class FullAteRobot(AteRobot):
+    """Thinks with the full ATE-POMDP (issue 6): one model holding every perspective, so it
+    never asks the simulation where the person is (no perspective oracle).
+
+    Its initial belief in each thinking phase (``b_partial`` with the person's progress k,
+    the View's counted time steps, or ``b_full``) covers the trajectories from the
+    perspectives it thinks possible to the tasks of its list plus the tasks it collided on
+    (the person may be doing them). Possible perspectives: its own start cell at the
+    episode start, afterwards the tasks holding belief when it last indicated (D: the
+    task X of ``human_X``, it is certain). D removes X from its list and picks as
+    `AteRobot`; S does the ``assist_X`` task and drops the person's task from its list
+    only when certain. An observation its belief cannot explain means the person left
+    the modelled behaviours: it counts a *reset* and widens its belief, without an oracle,
+    to every perspective and every task it has not done itself.
+
+    ``policies.get(tasks)`` returns ``(FullAteModel, policy)``: D has one model for the
+    episode, S one per remaining-task set (see `policies.FullAtePolicies`).
+    """
+
+    def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
+        """Start believing the person is on the robot's own start cell."""
+        super().begin(world, body, rng)
+        self.possible: set[str] = {body.place}
+        self.contested: set[str] = set()  # tasks it collided on: maybe the person's
+        self.full: FullAteModel | None = None
+
+    def warned(self, task: str, view: View) -> None:
+        """Pick again in the warning step; the person may be doing ``task``."""
+        super().warned(task, view)
+        self.contested.add(task)
+
+    def think(self, view: View) -> str | None:
+        """One step of Algorithm 5 with the full model's belief."""
+        if self.repick:
+            self.repick = False
+            return self._pick(self.inferred, "after the warning")
+        if self.b is None and not self._start(view):
+            self._reset(view, "its belief fits no trajectory")
+            if self.b is None:
+                return self._pick(self.inferred, "no belief fits")
+            return self._act(view)
+        return self._act(view)
+
+    def _act(self, view: View) -> str | None:
+        """Act on the policy at the current belief: observe on ``wait``, else indicate."""
+        assert self.full is not None and self.b is not None
+        action = int(self.policy.action(self.b))  # type: ignore[attr-defined]
+        if action == FullAteModel.WAIT:
+            if view.observation is None:
+                self.note = f"wait (nothing to see); {self._describe()}"
+                return None
+            try:
+                self.b = self._update(view.observation)
+                self.seen += 1
+                self.note = f"wait, saw {view.observation}; {self._describe()}"
+            except ImpossibleObservation:
+                self._reset(view, f"{view.observation} fits no modelled behaviour")
+                if self.b is not None:
+                    self._observe_after_reset(view)
+            return None
+        task = self.full.task_of(action)
+        assert task is not None
+        name = self.full.pomdp.actions[action]
+        mass = self._mass()
+        held = {t for t, m in mass.items() if m > 1e-12}
+        person = task if self.variant == "D" else self._most_likely()
+        self.indications.append((view.t, task, person, mass[person], self.seen))
+        self.inferred = person
+        self.possible = held if held else {person}
+        self.b = None
+        if self.variant == "D":
+            if task in self.todo:
+                self.todo.remove(task)
+            self.contested.discard(task)
+            return self._pick(task, name)
+        if len(held) == 1:
+            if person in self.todo:
+                self.todo.remove(person)
+            self.contested.discard(person)
+        self.note = f"{name}: does {task}, person on {'/'.join(sorted(held))}"
+        return self.select(task)
+
+    def _start(self, view: View) -> bool:
+        """The thinking phase's initial belief from its own knowledge; False if none fits."""
+        tasks = sorted(set(self.todo) | self.contested)
+        return self._believe(view, tasks, sorted(self.possible))
+
+    def _reset(self, view: View, why: str) -> None:
+        """The person left what it believed: count a reset and widen, without an oracle."""
+        self.resets += 1
+        tasks = sorted(set(self.world.tasks) - self.own)
+        wide = None
+        if tasks:
+            wide = self.policies.get(tasks)[0].perspectives  # type: ignore[attr-defined]
+        if wide is None or not self._believe(view, tasks, wide):
+            self.b = None
+        self.note = f"reset ({why}): every perspective, tasks {','.join(tasks)}"
+
+    def _believe(self, view: View, tasks: list[str], where: list[str]) -> bool:
+        """Set the model and the b_partial / b_full belief over ``tasks`` from ``where``."""
+        self.seen = 0
+        if not tasks:
+            self.b = None
+            return False
+        self.full, self.policy = self.policies.get(tasks)  # type: ignore[attr-defined]
+        assert self.full is not None
+        self.perspective = "/".join(where)
+        try:
+            if self.belief_kind == "partial":
+                self.b = self.full.b_partial(view.person_k, tasks, where)
+            else:
+                self.b = self.full.b_full(tasks, where)
+        except AteError:
+            self.b = None
+            return False
+        return True
+
+    def _observe_after_reset(self, view: View) -> None:
+        """Feed this step's observation to the widened belief."""
+        assert self.b is not None and view.observation is not None
+        why = self.note
+        try:
+            self.b = self._update(view.observation)
+            self.seen = 1
+            self.note = f"{why}; saw {view.observation}; {self._describe()}"
+        except ImpossibleObservation:
+            self.b = None
+            self.note = f"{why}; {view.observation} fits none either"
+
+    def _update(self, observation: str) -> np.ndarray:
+        """The belief after ``wait`` and the person's move (a move no trajectory of the
+        model emits is impossible too)."""
+        assert self.full is not None and self.b is not None
+        pomdp = self.full.pomdp
+        if observation not in pomdp.observations:
+            raise ImpossibleObservation("wait", observation, self.b)
+        return DiscreteUpdater(pomdp).update(self.b, FullAteModel.WAIT, observation)
+
+    def _mass(self) -> dict[str, float]:
+        """The belief held by each task's trajectories (from every perspective)."""
+        assert self.full is not None and self.b is not None
+        mass = dict.fromkeys(self.full.tasks, 0.0)
+        for s in np.flatnonzero(self.b):
+            where = self.full.state_of(int(s))
+            if where is not None:
+                mass[where[1]] += float(self.b[s])
+        return mass
+
+    def _describe(self) -> str:
+        """The belief's support, for the trace."""
+        assert self.full is not None and self.b is not None
+        shown = support(self.b, self.full.pomdp.states)
         text = " ".join(f"{s}:{p:.2f}" for s, p in list(shown.items())[:6])
         more = f" (+{len(shown) - 6})" if len(shown) > 6 else ""
         return f"b[{self.perspective}] {text}{more}"

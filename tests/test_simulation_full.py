@@ -1,0 +1,195 @@
+"""The full ATE-POMDP teams (issue 6): one model of every perspective, no perspective oracle.
+
+Sample (and one Two-Starts run) only, a few episodes each; the full models are solved by
+the grid method at their run-time beliefs into a temporary cache (or $ATEPOMDP_CACHE).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from atepomdp import layouts
+from atepomdp.behaviours import learn_behaviours
+from atepomdp.cli import cli
+from atepomdp.simulation import SimulationError, hrc, simulate
+from atepomdp.simulation.hrc import make_team, run_episode
+from atepomdp.simulation.policies import FullAtePolicies, full_runtime_beliefs, grid
+from atepomdp.simulation.teammates import FullAteRobot
+from atepomdp.simulation.world import World
+
+SUPPORTED = [
+    ("ate-d-full", "partial", "random"),
+    ("ate-d-full", "partial", "arranged"),
+    ("ate-d-full", "full", "random"),
+    ("ate-d-full", "full", "arranged"),
+    ("ate-s-full", "partial", "random"),
+    ("ate-s-full", "full", "random"),
+]
+
+
+@pytest.fixture(scope="module")
+def solve(solver_binary, tmp_path_factory):
+    """Grid solves through a cache shared by the module's tests."""
+    cache = os.environ.get("ATEPOMDP_CACHE") or tmp_path_factory.mktemp("full-solutions")
+    return grid(cache=cache, binary=str(solver_binary))
+
+
+@pytest.fixture(scope="module")
+def sample(solve):
+    """Sample's layout, behaviours and one full-policy bank per variant."""
+    layout = layouts.load("sample")
+    behaviours = learn_behaviours(layout)
+    banks = {f"{v}-full": FullAtePolicies(behaviours, v, solve=solve) for v in ("D", "S")}
+    return layout, behaviours, banks
+
+
+def _run(sample, team, belief, order, episodes=6, seed=0):
+    """Simulate a full team on Sample with the module's banks."""
+    layout, behaviours, banks = sample
+    return simulate(
+        layout,
+        team=team,
+        belief=belief,
+        order=order,
+        episodes=episodes,
+        seed=seed,
+        behaviours=behaviours,
+        policies=lambda key: banks[key],
+    )
+
+
+def _done(episode) -> list[str]:
+    """Every task completed in one episode, by anyone, sorted."""
+    return sorted(t for c in episode["completed"] if c for t in c.split(","))
+
+
+@pytest.mark.parametrize(("team", "belief", "order"), SUPPORTED)
+def test_full_teams_complete_every_task_once_without_resets(sample, team, belief, order):
+    """Every supported order and belief: each task done exactly once, resets 0."""
+    layout = sample[0]
+    frame = _run(sample, team, belief, order)
+    for _, episode in frame.groupby("episode"):
+        assert _done(episode) == layout.tasks
+    assert (frame["resets"] == 0).all()
+    assert (frame.loc[frame["teammate"] == "robot", "tasks"] > 0).any()
+
+
+def _person_task_before(events, t):
+    """The person's last claim before step t: its true task when the robot indicated."""
+    claims = [
+        task
+        for (when, who, kind, task) in events
+        if who == "human" and kind == "claim" and when < t
+    ]
+    return claims[-1] if claims else None
+
+
+@pytest.mark.parametrize("order", ["random", "arranged"])
+def test_d_full_partial_never_collides_and_is_right_when_certain(sample, order):
+    """D with b_partial indicates the person's true task (from the world's claims)."""
+    layout, behaviours, banks = sample
+    certain = 0
+    for episode in range(8):
+        team = make_team("ate-d-full", behaviours, "partial", policies=lambda k: banks[k])
+        setup = np.random.default_rng([0, episode, 0])
+        start = layout.start_names[int(setup.integers(len(layout.start_names)))]
+        world = World(
+            layout,
+            behaviours,
+            [str(x) for x in setup.permutation(layout.tasks)],
+            arranged=order == "arranged",
+        )
+        run_episode(world, team, start, np.random.default_rng([0, episode, 1]))
+        robot = team[1]
+        assert isinstance(robot, FullAteRobot)
+        assert sorted(world.completed) == layout.tasks
+        assert not [e for e in world.events if e[2] == "collision"]
+        assert robot.indications
+        for t, task, _person, mass, seen in robot.indications:
+            if mass == pytest.approx(1.0) and seen:
+                certain += 1
+                assert task == _person_task_before(world.events, t)
+    assert certain > 0
+
+
+def test_the_perspective_oracle_is_never_read(sample, monkeypatch):
+    """Poisoning the simulation's 'where the person started' leaves the full team unchanged."""
+    before = _run(sample, "ate-d-full", "partial", "random", episodes=4).to_csv(index=False)
+    real = hrc._person_progress
+
+    def poisoned(body, previous, acted):
+        """The true progress k, but a perspective that exists nowhere."""
+        _place, k = real(body, previous, acted)
+        return "nowhere", k
+
+    monkeypatch.setattr(hrc, "_person_progress", poisoned)
+    after = _run(sample, "ate-d-full", "partial", "random", episodes=4).to_csv(index=False)
+    assert after == before
+
+
+@pytest.mark.parametrize("team", ["ate-d-full", "ate-s-full"])
+def test_every_initial_belief_is_a_grid_seed(sample, team, monkeypatch):
+    """The robot starts only from beliefs the grid solve was seeded with (so it is exact)."""
+    started: list[tuple[object, np.ndarray]] = []
+    real = FullAteRobot._believe
+
+    def recording(self, view, tasks, where):
+        """Record every initial belief the robot sets."""
+        ok = real(self, view, tasks, where)
+        if ok:
+            started.append((self.full, self.b.copy()))
+        return ok
+
+    monkeypatch.setattr(FullAteRobot, "_believe", recording)
+    for belief in ("partial", "full"):
+        _run(sample, team, belief, "random", episodes=4, seed=5)
+    assert started
+    seeds: dict[int, np.ndarray] = {}
+    for model, b in started:
+        rows = seeds.setdefault(id(model), full_runtime_beliefs(model))
+        assert np.isclose(rows, b, atol=1e-12).all(axis=1).any()
+
+
+def test_same_seed_gives_identical_frames(sample):
+    """Same seed, same frame; another seed, another one."""
+    runs = [
+        _run(sample, "ate-s-full", "partial", "random", seed=3).to_csv(index=False) for _ in "ab"
+    ]
+    assert runs[0] == runs[1]
+    other = _run(sample, "ate-s-full", "partial", "random", seed=4).to_csv(index=False)
+    assert other != runs[0]
+
+
+def test_full_teams_run_on_two_starts(solve):
+    """Two start cells: the robot starts from its own start cell and still completes."""
+    layout = layouts.load("two-starts")
+    behaviours = learn_behaviours(layout)
+    banks = {f"{v}-full": FullAtePolicies(behaviours, v, solve=solve) for v in ("D", "S")}
+    for team in ("ate-d-full", "ate-s-full"):
+        frame = simulate(
+            layout,
+            team=team,
+            belief="partial",
+            episodes=4,
+            behaviours=behaviours,
+            policies=lambda key: banks[key],
+        )
+        assert set(frame["start"]) <= set(layout.start_names)
+        for _, episode in frame.groupby("episode"):
+            assert _done(episode) == layout.tasks
+
+
+def test_s_full_runs_in_random_order_only(sample):
+    """S (full) with an arranged order is a usage error, in the API and the CLI."""
+    with pytest.raises(SimulationError, match="random order only"):
+        _run(sample, "ate-s-full", "partial", "arranged")
+    result = CliRunner().invoke(
+        cli, ["simulate", "sample", "--team", "ate-s-full", "--order", "arranged"]
+    )
+    assert result.exit_code == 2
+    assert "--team ate-s-full runs with --order random only" in result.output
+    assert "Traceback" not in result.output
