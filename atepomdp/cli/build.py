@@ -14,23 +14,12 @@ from pathlib import Path
 
 import click
 
+from atepomdp.cli.options import layout_argument
 from atepomdp.errors import AtepomdpError
 
 
-def _layout(ctx: click.Context, param: click.Parameter, value: str):
-    """A shipped layout's name or a layout file; an unknown name is a usage error."""
-    from atepomdp import layouts
-
-    if not Path(value).exists() and value not in layouts.names():
-        raise click.BadParameter(
-            f"{value!r} is neither a layout file nor a shipped layout "
-            f"({', '.join(layouts.names())})"
-        )
-    return layouts.load(value)
-
-
 @click.command("build")
-@click.argument("layout", callback=_layout, metavar="LAYOUT")
+@layout_argument
 @click.option(
     "--variant",
     type=click.Choice(["D", "S"]),

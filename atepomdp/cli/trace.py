@@ -17,6 +17,7 @@ import click
 import numpy as np
 
 from atepomdp.belief import b_full, b_partial, support
+from atepomdp.cli.options import layout_argument
 from atepomdp.stepthrough import Step, stepthrough
 
 
@@ -29,7 +30,7 @@ class _WaitUntilDone:
 
 
 @click.command("trace")
-@click.argument("layout")
+@layout_argument
 @click.option(
     "--perspective",
     "-p",
@@ -81,7 +82,7 @@ class _WaitUntilDone:
     help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
 )
 def command(
-    layout: str,
+    layout,
     perspective: str | None,
     task: str,
     belief: str,
@@ -93,13 +94,11 @@ def command(
     binary: str | None,
 ) -> None:
     """Trace the belief of P's ATE-POMDP while the person does TASK."""
-    from atepomdp import layouts
     from atepomdp.ate import build_ate_model
     from atepomdp.behaviours import learn_behaviours
 
-    chosen = layouts.load(layout)
-    perspective = perspective or chosen.start_names[0]
-    behaviours = learn_behaviours(chosen)
+    perspective = perspective or layout.start_names[0]
+    behaviours = learn_behaviours(layout)
     model = build_ate_model(behaviours, perspective, variant)
     if task not in model.tasks:
         raise click.BadParameter(
@@ -123,7 +122,7 @@ def command(
     )
     states = model.pomdp.states
     click.echo(
-        f"{chosen.name}: perspective {perspective}, the person does {task} "
+        f"{layout.name}: perspective {perspective}, the person does {task} "
         f"({' '.join(behaviours.of(perspective, task).labels)}), b_{belief}, k = {k}"
     )
     click.echo(f"b0: {_shown(b0, states)}")
@@ -138,7 +137,7 @@ def command(
             click.echo(f"  {action} is {verdict}")
             break
     if png is not None:
-        _draw(model, b0, steps, png, f"{chosen.name} {perspective}->{task}, b_{belief}")
+        _draw(model, b0, steps, png, f"{layout.name} {perspective}->{task}, b_{belief}")
         click.echo(f"wrote {png}")
 
 
