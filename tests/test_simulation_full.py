@@ -13,8 +13,9 @@ import pytest
 from click.testing import CliRunner
 
 from atepomdp import layouts
-from atepomdp.behaviours import learn_behaviours
+from atepomdp.behaviours import Behaviours, Trajectory, learn_behaviours
 from atepomdp.cli import cli
+from atepomdp.gridworld import step
 from atepomdp.simulation import SimulationError, hrc, simulate
 from atepomdp.simulation.hrc import make_team, run_episode
 from atepomdp.simulation.policies import FullAtePolicies, full_runtime_beliefs, grid
@@ -116,9 +117,11 @@ def test_d_full_partial_never_collides_and_is_right_when_certain(sample, order):
     assert certain > 0
 
 
-def test_the_perspective_oracle_is_never_read(sample, monkeypatch):
-    """Poisoning the simulation's 'where the person started' leaves the full team unchanged."""
-    before = _run(sample, "ate-d-full", "partial", "random", episodes=4).to_csv(index=False)
+@pytest.mark.parametrize(("team", "belief", "order"), SUPPORTED)
+def test_the_perspective_oracle_is_never_read(sample, team, belief, order, monkeypatch):
+    """Poisoning the simulation's 'where the person started' leaves the full teams
+    unchanged (the per-perspective ate-s, which resets to it on Sample, fails then)."""
+    before = _run(sample, team, belief, order, episodes=8).to_csv(index=False)
     real = hrc._person_progress
 
     def poisoned(body, previous, acted):
@@ -127,7 +130,7 @@ def test_the_perspective_oracle_is_never_read(sample, monkeypatch):
         return "nowhere", k
 
     monkeypatch.setattr(hrc, "_person_progress", poisoned)
-    after = _run(sample, "ate-d-full", "partial", "random", episodes=4).to_csv(index=False)
+    after = _run(sample, team, belief, order, episodes=8).to_csv(index=False)
     assert after == before
 
 
@@ -193,3 +196,38 @@ def test_s_full_runs_in_random_order_only(sample):
     assert result.exit_code == 2
     assert "--team ate-s-full runs with --order random only" in result.output
     assert "Traceback" not in result.output
+
+
+def _reversed_paths(behaviours: Behaviours) -> Behaviours:
+    """The same objects reached by the moves of each trajectory in reverse order (then
+    `collect`): shortest paths too, but not the ones the robot's models hold."""
+    layout = behaviours.layout
+    changed = {}
+    for t in behaviours:
+        moves = (*reversed(t.moves[:-1]), t.moves[-1])
+        cells, cell = [], t.cells[0]
+        for move in moves:
+            cells.append(cell)
+            cell = step(cell, move, layout.n_rows, layout.n_cols)
+        changed[(t.perspective, t.task)] = Trajectory(t.perspective, t.task, moves, tuple(cells))
+    return Behaviours(layout, behaviours.config, changed)
+
+
+@pytest.mark.parametrize("team", ["ate-d-full", "ate-s-full"])
+def test_a_person_off_the_modelled_behaviours_is_counted_as_a_reset(sample, team):
+    """The person walks other paths than the models hold: resets are counted, the robot
+    widens its belief by itself and every task is still done exactly once."""
+    layout, behaviours, banks = sample
+    walked = _reversed_paths(behaviours)
+    assert any(walked.of(t.perspective, t.task).moves != t.moves for t in behaviours)
+    resets = 0
+    for episode in range(4):
+        team_mates = make_team(team, behaviours, "partial", policies=lambda k: banks[k])
+        setup = np.random.default_rng([0, episode, 0])
+        world = World(layout, walked, [str(x) for x in setup.permutation(layout.tasks)], False)
+        trace: list[str] = []
+        rows = run_episode(world, team_mates, "H", np.random.default_rng([0, episode, 1]), 1, trace)
+        assert sorted(world.completed) == layout.tasks
+        resets += rows[0]["resets"]
+        assert (rows[0]["resets"] > 0) == any("reset (" in line for line in trace)
+    assert resets > 0
