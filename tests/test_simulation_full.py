@@ -148,8 +148,18 @@ def test_every_initial_belief_is_a_grid_seed(sample, team, monkeypatch):
         return ok
 
     monkeypatch.setattr(FullAteRobot, "_believe", recording)
+    on_the_way = FullAteRobot._watch_the_way
+
+    def watching(self, view):
+        """Record every belief that the person is still on its way."""
+        ok = on_the_way(self, view)
+        if ok:
+            started.append((self.full, self.b.copy()))
+        return ok
+
+    monkeypatch.setattr(FullAteRobot, "_watch_the_way", watching)
     for belief in ("partial", "full"):
-        _run(sample, team, belief, "random", episodes=4, seed=5)
+        _run(sample, team, belief, "random", episodes=8, seed=5)
     assert started
     seeds: dict[int, np.ndarray] = {}
     for model, b in started:

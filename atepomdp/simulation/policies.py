@@ -90,6 +90,26 @@ def _subsets(items: Iterable[str]) -> list[tuple[str, ...]]:
     return [c for r in range(1, len(items) + 1) for c in itertools.combinations(items, r)]
 
 
+def on_the_way(
+    model: FullAteModel, trajectories: Iterable[tuple[str, str]], k: int | None
+) -> np.ndarray:
+    """Uniform over the states k moves into the (perspective, task) trajectories long
+    enough (k None: over all their states): a person known to be still on one of them.
+    AteError when none fits."""
+    chosen = []
+    for perspective, task in trajectories:
+        length = len(model.trajectory(perspective, task))
+        if k is None:
+            chosen += [model.state(task, j, perspective) for j in range(length + 1)]
+        elif k <= length:
+            chosen.append(model.state(task, k, perspective))
+    if not chosen:
+        raise AteError(f"no trajectory of the person's way fits k = {k}")
+    b = np.zeros(model.pomdp.n_states)
+    b[chosen] = 1.0 / len(chosen)
+    return b
+
+
 def full_runtime_beliefs(model: FullAteModel) -> np.ndarray:
     """Every initial belief a full robot (`FullAteRobot`) can start ``model`` with, a row each.
 
@@ -97,8 +117,9 @@ def full_runtime_beliefs(model: FullAteModel) -> np.ndarray:
     model's own set for S. Perspective sets: each single perspective (the start, or the
     task it inferred), for S also every set of tasks (the support of an uncertain
     inference), and all perspectives (the widened belief after a reset). For each, b_full
-    and b_partial at every k. A superset of what the robot meets; the grid closes it under
-    belief updates.
+    and b_partial at every k. S also: the person still on the trajectories from one
+    perspective to any set of tasks (`on_the_way`). A superset of what the robot meets;
+    the grid closes it under belief updates.
     """
     tasks = list(model.tasks)
     subsets = _subsets(tasks) if model.variant == "D" else [tuple(tasks)]
@@ -118,6 +139,15 @@ def full_runtime_beliefs(model: FullAteModel) -> np.ndarray:
                 candidates.append(model.b_full(subset, where))
             for b in candidates:
                 rows.setdefault(np.round(b, 12).tobytes(), b)
+    if model.variant == "S":  # S still watching the person on the way it inferred
+        known = {(t.perspective, t.task) for t in model.trajectories}
+        for p in model.perspectives:
+            for u in _subsets(tasks):
+                way = [(p, x) for x in u if (p, x) in known]
+                for k in [*range(longest + 1), None]:
+                    with contextlib.suppress(AteError):
+                        b = on_the_way(model, way, k)
+                        rows.setdefault(np.round(b, 12).tobytes(), b)
     return np.array(list(rows.values()))
 
 

@@ -27,6 +27,7 @@ from atepomdp.belief import (
     support,
 )
 from atepomdp.gridworld import manhattan
+from atepomdp.simulation.policies import on_the_way
 from atepomdp.simulation.world import Body, View, World
 
 
@@ -357,9 +358,12 @@ class FullAteRobot(AteRobot):
     episode start, afterwards the tasks holding belief when it last indicated (D: the
     task X of ``human_X``, it is certain). D removes X from its list and picks as
     `AteRobot`; S does the ``assist_X`` task and drops the person's task from its list
-    only when certain. An observation its belief cannot explain means the person left
-    the modelled behaviours: it counts a *reset* and widens its belief, without an oracle,
-    to every perspective and every task it has not done itself.
+    only when certain. While the person cannot yet have completed a trajectory its last
+    indication held (its own clock: one move a step), D picks again at once and S
+    believes the person still on it. An observation its belief cannot explain means the
+    person left the modelled behaviours (or did more than it could see while it acted): it
+    counts a *reset* and widens its belief, without an oracle, to every perspective and
+    every task it has not done itself.
 
     ``policies.get(tasks)`` returns ``(FullAteModel, policy)``: D has one model for the
     episode, S one per remaining-task set (see `policies.FullAtePolicies`).
@@ -371,6 +375,8 @@ class FullAteRobot(AteRobot):
         self.possible: set[str] = {body.place}
         self.contested: set[str] = set()  # tasks it collided on: maybe the person's
         self.full: FullAteModel | None = None
+        self.way: list[tuple[str, str]] = []  # the trajectories held at its last indication
+        self.arrives = 0  # the first step the person can have completed one of them
 
     def warned(self, task: str, view: View) -> None:
         """Pick again in the warning step; the person may be doing ``task``."""
@@ -382,6 +388,11 @@ class FullAteRobot(AteRobot):
         if self.repick:
             self.repick = False
             return self._pick(self.inferred, "after the warning")
+        if self.b is None and view.t < self.arrives:
+            if self.variant == "D" and len(self.way) == 1:
+                return self._pick(self.inferred, f"person still on its way to {self.inferred}")
+            if self.variant == "S" and self._watch_the_way(view):
+                return self._act(view)
         if self.b is None and not self._start(view):
             self._reset(view, "its belief fits no trajectory")
             if self.b is None:
@@ -413,6 +424,7 @@ class FullAteRobot(AteRobot):
         held = {t for t, m in mass.items() if m > 1e-12}
         person = task if self.variant == "D" else self._most_likely()
         self.indications.append((view.t, task, person, mass[person], self.seen))
+        self._remember_the_way(view.t)
         self.inferred = person
         self.possible = held if held else {person}
         self.b = None
@@ -427,6 +439,35 @@ class FullAteRobot(AteRobot):
             self.contested.discard(person)
         self.note = f"{name}: does {task}, person on {'/'.join(sorted(held))}"
         return self.select(task)
+
+    def _remember_the_way(self, t: int) -> None:
+        """The trajectories its belief holds and the first step the person can complete
+        one: by its own clock (one move a step) it knows when the person is still on it."""
+        assert self.full is not None and self.b is not None
+        way: dict[tuple[str, str], int] = {}
+        for s in np.flatnonzero(self.b):
+            where = self.full.state_of(int(s))
+            if where is not None:
+                perspective, task, k = where
+                left = len(self.full.trajectory(perspective, task)) - k
+                way[(perspective, task)] = min(way.get((perspective, task), left), left)
+        self.way = sorted(way)
+        self.arrives = t + min(way.values(), default=0)
+
+    def _watch_the_way(self, view: View) -> bool:
+        """S: the person is still on a trajectory it held; believe so (False if none fits)."""
+        tasks = sorted(set(self.todo) | self.contested | {task for _, task in self.way})
+        self.seen = 0
+        self.full, self.policy = self.policies.get(tasks)  # type: ignore[attr-defined]
+        assert self.full is not None
+        k = view.person_k if self.belief_kind == "partial" else None
+        try:
+            self.b = on_the_way(self.full, self.way, k)
+        except AteError:
+            self.b = None
+            return False
+        self.perspective = "way"
+        return True
 
     def _start(self, view: View) -> bool:
         """The thinking phase's initial belief from its own knowledge; False if none fits."""
