@@ -104,7 +104,10 @@ def test_terminal_values_are_keyed_by_content(
 def test_time_limited_runs_are_not_kept(
     fake: Path, reference_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setenv("FAKE_SAY", "Time limit reached: returning epoch 1's solution.")
+    monkeypatch.setenv(  # what the vendored solver says
+        "FAKE_SAY",
+        "[Time limit of 5 secs. reached: the solution is that of the last finished epoch, 1.]",
+    )
     store = tmp_path / "cache"
     solver = PomdpSolve(binary=fake, cache=store, time_limit=5)
     assert solver.solve(model(reference_dir)).time_limited
