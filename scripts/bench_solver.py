@@ -3,9 +3,13 @@
 For each model: states, method, horizon, epochs run, vectors, seconds and how the run ended
 (converged, horizon, time limit), with a per-solve time limit. With `--reference` it also
 solves the reference corpus's ATE files (`ate4x5.POMDP` to convergence, as in
-shared/reference/TIMINGS.md, where the original never converges). Prints a Markdown table.
+shared/reference/TIMINGS.md, where the original never converges). With `--full` it also
+solves each layout's full single model (every perspective's trajectories, issue 6): by
+the grid method seeded with every belief a full robot can start from
+(`simulation.policies.full_runtime_beliefs`), and by exact incprune within the time limit.
+Prints a Markdown table.
 
-    .venv/bin/python scripts/bench_solver.py [--time-limit 60] [--layout sample ...]
+    .venv/bin/python scripts/bench_solver.py [--time-limit 60] [--layout sample ...] [--full]
 """
 
 from __future__ import annotations
@@ -17,9 +21,10 @@ import time
 from pathlib import Path
 
 from atepomdp import layouts
-from atepomdp.ate import build_ate_model
+from atepomdp.ate import build_ate_model, build_full_ate_model
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.errors import AtepomdpError
+from atepomdp.simulation.policies import full_runtime_beliefs
 from atepomdp.solver.pomdpsolve import METHODS, PomdpSolve, Solution
 
 REPO = Path(__file__).resolve().parents[1]
@@ -75,17 +80,41 @@ def print_row(values: dict, widths: dict[str, int]) -> None:
     print("| " + " | ".join(cells) + " |", flush=True)
 
 
-def solve_one(name: str, model, method: str, horizon: int | None, args: argparse.Namespace) -> dict:
+def solve_one(
+    name: str,
+    model,
+    method: str,
+    horizon: int | None,
+    args: argparse.Namespace,
+    **options,
+) -> dict:
     """Solve one model (a TabularPOMDP or a .POMDP path) and return its row."""
     states = model.n_states if hasattr(model, "n_states") else _states_of(model)
     solver = PomdpSolve(
-        method, horizon=horizon, binary=args.pomdp_solve, time_limit=args.time_limit
+        method, horizon=horizon, binary=args.pomdp_solve, time_limit=args.time_limit, **options
     )
     start = time.perf_counter()
     try:
         return row(name, states, method, horizon, solver.solve(model))
     except AtepomdpError as exc:
         return failed(name, states, method, horizon, exc, time.perf_counter() - start)
+
+
+def solve_full(name: str, behaviours, args: argparse.Namespace) -> list[dict]:
+    """Rows for a layout's full model: grid seeded with the full robots' beliefs, incprune."""
+    model = build_full_ate_model(behaviours, args.variant)
+    seeds = full_runtime_beliefs(model)
+    grid = solve_one(
+        f"{name}/full ({len(seeds)} seeds)",
+        model.pomdp,
+        "grid",
+        model.horizon,
+        args,
+        fg_beliefs=seeds,
+        fg_points=max(10000, 50 * len(seeds)),
+    )
+    exact = solve_one(f"{name}/full", model.pomdp, "incprune", model.horizon, args)
+    return [grid, exact]
 
 
 def _states_of(path: Path) -> int:
@@ -115,6 +144,11 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="also solve shared/reference's ate4x5 files to convergence",
     )
+    parser.add_argument(
+        "--full",
+        action="store_true",
+        help="also solve each layout's full single model (seeded grid, then incprune)",
+    )
     args = parser.parse_args(argv)
 
     widths = {c: len(c) for c in COLUMNS}
@@ -133,6 +167,10 @@ def main(argv: list[str] | None = None) -> int:
             )
             print_row(result, widths)
             rows.append(result)
+        if args.full:
+            for result in solve_full(layout.name, behaviours, args):
+                print_row(result, widths)
+                rows.append(result)
     if args.reference:
         problems = shared_reference() / "problems"
         for file in ("ate4x5.POMDP", "ate4x5.d099.POMDP"):
