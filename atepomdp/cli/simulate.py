@@ -5,7 +5,9 @@ The table has the metrics of tables 4.1–4.12 (mean and σ over the episodes) p
 step by step (who thinks, who acts where, the robot's belief, each collision). The ATE
 teams solve their models with pomdp-solve once and reuse them from the on-disk cache;
 ``ate-d-full`` / ``ate-s-full`` think with the full ATE-POMDP of every perspective
-(no perspective oracle).
+(no perspective oracle). ``--location-observations`` (ATE teams) builds the robot's
+models with (move, cell) observations: it sees the person's move and the cell the person
+then stands in.
 """
 
 from __future__ import annotations
@@ -91,6 +93,11 @@ LABELS = {
     default=None,
     help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
 )
+@click.option(
+    "--location-observations",
+    is_flag=True,
+    help="ATE teams: observe the person's (move, cell after the move), e.g. left_r2c1.",
+)
 def command(
     layout: str,
     team: str,
@@ -104,10 +111,15 @@ def command(
     trace: bool,
     method: str,
     binary: str | None,
+    location_observations: bool,
 ) -> None:
     """Simulate a team on LAYOUT (a shipped name or a layout file) and summarise it."""
     if belief is not None and team not in ATE_TEAMS:
         raise click.UsageError(f"--belief applies to the ATE teams only, not to {team!r}")
+    if location_observations and team not in ATE_TEAMS:
+        raise click.UsageError(
+            f"--location-observations applies to the ATE teams only, not to {team!r}"
+        )
     if team in ("ate-s", "ate-s-full") and order == "arranged":
         raise click.UsageError(
             f"--team {team} runs with --order random only: ATE-POMDP (S) selects tasks by its "
@@ -133,6 +145,7 @@ def command(
             trace=lines,
             method=method,
             binary=binary,
+            location_observations=location_observations,
         )
     except SimulationError as exc:
         raise click.UsageError(str(exc)) from None
@@ -142,6 +155,8 @@ def command(
     label = LABELS[team]
     if team in ATE_TEAMS:
         label += f" b_{frame['belief'].iloc[0]}"
+    if location_observations:
+        label += ", location observations"
     title = (
         f"{chosen.name}, {order} order, {label}: {episodes} episodes, seed {seed}, "
         f"collision cost {collision_cost}"

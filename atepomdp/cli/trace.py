@@ -5,6 +5,7 @@ k actions into every trajectory) or ``b_full`` (every non-terminal state) and fo
 solved policy of P's ATE-POMDP (``--no-policy``: it waits until the trajectory ends, no
 solver needed). After each observation it prints the belief's support; ``--png`` draws
 one panel per step with a bar per trajectory state (the dissertation's figures 4.1/4.2).
+``--location-observations`` builds the model with (move, cell) observations.
 """
 
 from __future__ import annotations
@@ -81,6 +82,11 @@ class _WaitUntilDone:
     default=None,
     help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
 )
+@click.option(
+    "--location-observations",
+    is_flag=True,
+    help="Observe the person's (move, cell after the move), e.g. left_r2c1.",
+)
 def command(
     layout,
     perspective: str | None,
@@ -92,6 +98,7 @@ def command(
     png: Path | None,
     method: str,
     binary: str | None,
+    location_observations: bool,
 ) -> None:
     """Trace the belief of P's ATE-POMDP while the person does TASK."""
     from atepomdp.ate import build_ate_model
@@ -99,7 +106,9 @@ def command(
 
     perspective = perspective or layout.start_names[0]
     behaviours = learn_behaviours(layout)
-    model = build_ate_model(behaviours, perspective, variant)
+    model = build_ate_model(
+        behaviours, perspective, variant, location_observations=location_observations
+    )
     if task not in model.tasks:
         raise click.BadParameter(
             f"{task!r} is not a task from {perspective} (tasks: {', '.join(model.tasks)})",
@@ -124,6 +133,7 @@ def command(
     click.echo(
         f"{layout.name}: perspective {perspective}, the person does {task} "
         f"({' '.join(behaviours.of(perspective, task).labels)}), b_{belief}, k = {k}"
+        + (", location observations" if location_observations else "")
     )
     click.echo(f"b0: {_shown(b0, states)}")
     for step in steps:

@@ -11,6 +11,10 @@ step is the total time, and nobody acts after it.
 Randomness: episode e uses ``default_rng([seed, e, 0])`` for its start cell and arranged
 order and ``default_rng([seed, e, 1])`` for the teammates' choices, so every team meets
 the same orders and the same seed gives identical frames.
+
+Location observations (``location_observations=True``, ATE teams only, issue 6): the
+robot's models are built with (move, cell) observations and it observes the person's
+move with the cell the person then stands in; everything else is unchanged.
 """
 
 from __future__ import annotations
@@ -52,14 +56,18 @@ BELIEFS: tuple[str, ...] = ("partial", "full")
 MAX_STEPS = 10_000  # a guard against a bug, far beyond any real episode
 
 
-def check_configuration(team: str, order: str, belief: str | None) -> None:
-    """SimulationError for a team, order or belief the simulation does not support."""
+def check_configuration(
+    team: str, order: str, belief: str | None, location_observations: bool = False
+) -> None:
+    """SimulationError for a team, order, belief or option the simulation does not support."""
     if team not in TEAMS:
         raise SimulationError(f"unknown team {team!r} (teams: {', '.join(TEAMS)})")
     if order not in ORDERS:
         raise SimulationError(f"unknown order {order!r} (orders: {', '.join(ORDERS)})")
     if belief is not None and belief not in BELIEFS:
         raise SimulationError(f"unknown belief {belief!r} (beliefs: {', '.join(BELIEFS)})")
+    if location_observations and team not in ATE_TEAMS:
+        raise SimulationError(f"location observations apply to the ATE teams only, not to {team!r}")
     if team in ("ate-s", "ate-s-full") and order == "arranged":
         raise SimulationError(
             "ATE-POMDP (S) runs in random order only: it selects tasks by its own preference "
@@ -76,13 +84,19 @@ def make_team(
     policies: Callable[[str], object] | None = None,
     method: str = "auto",
     binary: str | None = None,
+    location_observations: bool = False,
 ) -> list[Teammate]:
     """The teammates of a team, the observed person first.
 
     ATE teams get ``policies(variant)`` or else an `AtePolicies` bank solving with
     ``method`` (auto / incprune / grid) and pomdp-solve ``binary``; the full teams get
     ``policies("D-full")`` / ``policies("S-full")`` or else a `FullAtePolicies` bank.
+    With ``location_observations`` the name gets ``-loc`` (``policies("D-loc")``,
+    ``policies("D-full-loc")``; see `bank_name`) and the bank's models must be built
+    with location observations.
     """
+    if location_observations and team not in ATE_TEAMS:
+        raise SimulationError(f"location observations apply to the ATE teams only, not {team!r}")
     if team == "none":
         return [Person("human")]
     if team == "human":
@@ -97,20 +111,37 @@ def make_team(
             from atepomdp.simulation.policies import FullAtePolicies, solver_for
 
             solve = solver_for(method, binary=binary)
-            full_bank: object = FullAtePolicies(behaviours, variant, solve=solve)
+            full_bank: object = FullAtePolicies(
+                behaviours, variant, solve=solve, location_observations=location_observations
+            )
         else:
-            full_bank = policies(f"{variant}-full")
-        return [Person("human"), FullAteRobot("robot", full_bank, belief or "partial")]
+            full_bank = policies(bank_name(variant, True, location_observations))
+        robot = FullAteRobot("robot", full_bank, belief or "partial", location_observations)
+        return [Person("human"), robot]
     if team in ATE_TEAMS:
         variant = "D" if team == "ate-d" else "S"
         if policies is None:
             from atepomdp.simulation.policies import AtePolicies, solver_for
 
-            bank: object = AtePolicies(behaviours, variant, solve=solver_for(method, binary=binary))
+            bank: object = AtePolicies(
+                behaviours,
+                variant,
+                solve=solver_for(method, binary=binary),
+                location_observations=location_observations,
+            )
         else:
-            bank = policies(variant)
-        return [Person("human"), AteRobot("robot", bank, belief or "partial")]
+            bank = policies(bank_name(variant, False, location_observations))
+        return [
+            Person("human"),
+            AteRobot("robot", bank, belief or "partial", location_observations),
+        ]
     raise SimulationError(f"unknown team {team!r} (teams: {', '.join(TEAMS)})")
+
+
+def bank_name(variant: str, full: bool, location_observations: bool) -> str:
+    """The name ``make_team`` asks a ``policies`` callable for: ``D``, ``S-full``,
+    ``D-loc``, ``S-full-loc`` (variant, then full, then location observations)."""
+    return variant + ("-full" if full else "") + ("-loc" if location_observations else "")
 
 
 def run_episode(
@@ -276,14 +307,19 @@ def simulate(
     trace: list[str] | None = None,
     method: str = "auto",
     binary: str | None = None,
+    location_observations: bool = False,
+    after_episode: Callable[[int, World, list[Teammate]], None] | None = None,
 ) -> pd.DataFrame:
     """Run ``episodes`` episodes of a team; one row per episode and teammate.
 
     ``policies(variant)`` may supply the ATE robot's policy bank (default: `AtePolicies`
     solving with pomdp-solve by ``method`` through the cache, see `policies`); ``trace``
-    collects one line per step of the first episode.
+    collects one line per step of the first episode. ``location_observations`` (ATE teams)
+    gives the robot (move, cell) observations; the frame then has a
+    ``location_observations`` column. ``after_episode(episode, world, team)`` is called
+    after each episode (a study reads the world's events and the robot's indications).
     """
-    check_configuration(team, order, belief)
+    check_configuration(team, order, belief, location_observations)
     if episodes < 1:
         raise SimulationError(f"episodes must be at least 1, not {episodes}")
     if collision_cost < 0:
@@ -291,7 +327,9 @@ def simulate(
     layout = layout if isinstance(layout, Layout) else layouts.load(layout)
     behaviours = behaviours or learn_behaviours(layout)
     belief = (belief or "partial") if team in ATE_TEAMS else None
-    mates = make_team(team, behaviours, belief, threshold, policies, method, binary)
+    mates = make_team(
+        team, behaviours, belief, threshold, policies, method, binary, location_observations
+    )
     rows = []
     for episode in range(episodes):
         setup = np.random.default_rng([seed, episode, 0])
@@ -303,6 +341,8 @@ def simulate(
         for row in run_episode(world, mates, start, play, collision_cost, lines):
             row.update(episode=episode, start=start, order_of_tasks=",".join(arranged))
             rows.append(row)
+        if after_episode is not None:
+            after_episode(episode, world, mates)
     frame = episode_frame(rows)
     frame["layout"] = layout.name
     frame["team"] = team
@@ -310,4 +350,6 @@ def simulate(
     frame["order"] = order
     frame["collision_cost"] = collision_cost
     frame["seed"] = seed
+    if location_observations:
+        frame["location_observations"] = True
     return frame

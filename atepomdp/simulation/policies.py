@@ -36,21 +36,29 @@ from atepomdp.ate import (
 from atepomdp.behaviours import Behaviours
 from atepomdp.belief import BeliefError, b_full, b_partial
 from atepomdp.policy import AlphaVectorPolicy
-from atepomdp.solver.pomdpsolve import PomdpSolve
+from atepomdp.solver.pomdpsolve import PomdpSolve, Solution
 
 Solve = Callable[[AteModel | FullAteModel], AlphaVectorPolicy]
+#: called with each model and its `Solution` (a study's sizes and solve times)
+Record = Callable[[AteModel | FullAteModel, Solution], None]
 METHODS = ("auto", "incprune", "grid")
 #: ``auto`` solves models up to this many states exactly (all of Sample's), larger by grid
 AUTO_MAX_STATES = 25
 
 
-def incprune(cache: object = True, binary: str | None = None) -> Solve:
-    """Exact incremental pruning at the model's horizon, through the solution cache."""
+def incprune(
+    cache: object = True, binary: str | None = None, record: Record | None = None
+) -> Solve:
+    """Exact incremental pruning at the model's horizon, through the solution cache
+    (``record(model, solution)`` sees every solution)."""
 
     def solve(model: AteModel | FullAteModel) -> AlphaVectorPolicy:
         """Run (or fetch from the cache) one exact solve."""
         solver = PomdpSolve(method="incprune", horizon=model.horizon, binary=binary, cache=cache)
-        return solver.solve(model.pomdp).policy
+        solution = solver.solve(model.pomdp)
+        if record is not None:
+            record(model, solution)
+        return solution.policy
 
     return solve
 
@@ -151,8 +159,9 @@ def full_runtime_beliefs(model: FullAteModel) -> np.ndarray:
     return np.array(list(rows.values()))
 
 
-def grid(cache: object = True, binary: str | None = None) -> Solve:
-    """Point-based backups at the run-time beliefs (and all beliefs reachable from them)."""
+def grid(cache: object = True, binary: str | None = None, record: Record | None = None) -> Solve:
+    """Point-based backups at the run-time beliefs (and all beliefs reachable from them);
+    ``record(model, solution)`` sees every solution."""
 
     def solve(model: AteModel | FullAteModel) -> AlphaVectorPolicy:
         """Run (or fetch from the cache) one grid solve seeded with the run-time beliefs."""
@@ -168,15 +177,24 @@ def grid(cache: object = True, binary: str | None = None) -> Solve:
             fg_beliefs=beliefs,
             fg_points=max(10000, 50 * len(beliefs)),
         )
-        return solver.solve(model.pomdp).policy
+        solution = solver.solve(model.pomdp)
+        if record is not None:
+            record(model, solution)
+        return solution.policy
 
     return solve
 
 
-def solver_for(method: str = "auto", cache: object = True, binary: str | None = None) -> Solve:
+def solver_for(
+    method: str = "auto",
+    cache: object = True,
+    binary: str | None = None,
+    record: Record | None = None,
+) -> Solve:
     """The solve function of a method: ``incprune`` (exact everywhere), ``grid`` (exact at
     the run-time beliefs, far faster), ``auto`` (incprune up to AUTO_MAX_STATES, else grid)."""
-    exact, points = incprune(cache=cache, binary=binary), grid(cache=cache, binary=binary)
+    exact = incprune(cache=cache, binary=binary, record=record)
+    points = grid(cache=cache, binary=binary, record=record)
     if method == "incprune":
         return exact
     if method == "grid":
@@ -187,7 +205,11 @@ def solver_for(method: str = "auto", cache: object = True, binary: str | None = 
 
 
 class AtePolicies:
-    """A bank of solved ATE-POMDPs of one layout and variant: ``get(perspective, tasks)``."""
+    """A bank of solved ATE-POMDPs of one layout and variant: ``get(perspective, tasks)``.
+
+    ``location_observations`` builds every model with (move, cell) observations; the
+    on-disk cache keys on the file's content, so those solutions never mix with the others.
+    """
 
     def __init__(
         self,
@@ -196,12 +218,14 @@ class AtePolicies:
         solve: Solve | None = None,
         rewards: AteRewards | None = None,
         preference: Iterable[str] | None = None,
+        location_observations: bool = False,
     ) -> None:
         self.behaviours = behaviours
         self.variant = variant
         self.solve = solve or solver_for("auto")
         self.rewards = rewards
         self.preference = tuple(preference) if preference is not None else None
+        self.location_observations = location_observations
         self._solved: dict[
             tuple[str, tuple[str, ...] | None], tuple[AteModel, AlphaVectorPolicy]
         ] = {}
@@ -226,6 +250,7 @@ class AtePolicies:
                 tasks=key[1],
                 rewards=self.rewards,
                 preference=self.preference,
+                location_observations=self.location_observations,
             )
             found = (model, self.solve(model))
             self._solved[key] = found
@@ -251,8 +276,11 @@ class FullAtePolicies(AtePolicies):
         solve: Solve | None = None,
         rewards: AteRewards | None = None,
         preference: Iterable[str] | None = None,
+        location_observations: bool = False,
     ) -> None:
-        super().__init__(behaviours, variant, solve or grid(), rewards, preference)
+        super().__init__(
+            behaviours, variant, solve or grid(), rewards, preference, location_observations
+        )
         self._full: dict[tuple[str, ...] | None, tuple[FullAteModel, AlphaVectorPolicy]] = {}
 
     def get(  # type: ignore[override]
@@ -268,6 +296,7 @@ class FullAtePolicies(AtePolicies):
                 tasks=key,
                 rewards=self.rewards,
                 preference=self.preference,
+                location_observations=self.location_observations,
             )
             found = (model, self.solve(model))
             self._full[key] = found

@@ -17,7 +17,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from atepomdp.ate import AteError, AteModel, FullAteModel
+from atepomdp.ate import AteError, AteModel, FullAteModel, location_label
 from atepomdp.belief import (
     BeliefError,
     DiscreteUpdater,
@@ -26,9 +26,9 @@ from atepomdp.belief import (
     b_partial,
     support,
 )
-from atepomdp.gridworld import manhattan
+from atepomdp.gridworld import Move, manhattan
 from atepomdp.simulation.policies import on_the_way
-from atepomdp.simulation.world import Body, View, World
+from atepomdp.simulation.world import Body, SimulationError, View, World
 
 
 class Teammate(ABC):
@@ -181,15 +181,26 @@ class AteRobot(Robot):
 
     ``policies.get(perspective, tasks)`` returns ``(AteModel, policy)``: the models are one
     per perspective for D and keyed by (perspective, remaining tasks) for S.
+
+    ``location_observations``: its models are built with (move, cell) observations and it
+    observes the person's move together with the cell the person then stands in
+    (``left_r2c1``); the bank's models must agree (SimulationError otherwise).
     """
 
-    def __init__(self, name: str, policies: object, belief: str = "partial") -> None:
+    def __init__(
+        self,
+        name: str,
+        policies: object,
+        belief: str = "partial",
+        location_observations: bool = False,
+    ) -> None:
         super().__init__(name)
         if belief not in ("partial", "full"):
             raise ValueError(f"belief must be 'partial' or 'full', not {belief!r}")
         self.policies = policies
         self.belief_kind = belief
         self.variant: str = getattr(policies, "variant", "D")
+        self.location_observations = location_observations
 
     def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
         """Start from the person's start perspective (both start on the same cell)."""
@@ -209,6 +220,23 @@ class AteRobot(Robot):
         """Pick again (without inference) in the warning step."""
         self.own.discard(task)
         self.repick = True
+
+    def observed(self, view: View) -> str | None:
+        """What it observes this step: the person's move label, with location observations
+        the pair (move, cell the person now stands in); None when the person did not act."""
+        if view.observation is None or not self.location_observations:
+            return view.observation
+        return location_label(Move.parse(view.observation), view.person_cell)
+
+    def _check_model(self, model: object) -> None:
+        """SimulationError when the bank's model disagrees on location observations."""
+        built = bool(getattr(model, "location_observations", False))
+        if built != self.location_observations:
+            raise SimulationError(
+                f"the policy bank's models are built {'with' if built else 'without'} "
+                "location observations, the robot "
+                f"{'uses' if self.location_observations else 'does not use'} them"
+            )
 
     def select(self, task: str | None) -> str | None:
         """Take ``task`` off its list; it is its own unless a warning says otherwise."""
@@ -233,9 +261,9 @@ class AteRobot(Robot):
                 self.note = f"wait (nothing to see); {self._describe()}"
                 return None
             try:
-                self.b = self._update(view.observation)
+                self.b = self._update(self.observed(view))
                 self.seen += 1
-                self.note = f"wait, saw {view.observation}; {self._describe()}"
+                self.note = f"wait, saw {self.observed(view)}; {self._describe()}"
             except ImpossibleObservation:
                 self.resets += 1
                 if self._initialise(view, view.person_place, reset=True):
@@ -291,6 +319,7 @@ class AteRobot(Robot):
             self.model, self.policy = self.policies.get(perspective, tasks)  # type: ignore[attr-defined]
         else:
             self.model, self.policy = self.policies.get(perspective)  # type: ignore[attr-defined]
+        self._check_model(self.model)
         self.perspective = perspective
         # a reset happens after the person's move: start from before it, then observe it
         k = view.person_k
@@ -308,12 +337,14 @@ class AteRobot(Robot):
         """Feed this step's observation to the re-initialised belief."""
         assert self.model is not None and self.b is not None and view.observation is not None
         try:
-            self.b = self._update(view.observation)
+            self.b = self._update(self.observed(view))
             self.seen = 1
-            self.note = f"reset to {self.perspective}, saw {view.observation}; {self._describe()}"
+            self.note = (
+                f"reset to {self.perspective}, saw {self.observed(view)}; {self._describe()}"
+            )
         except ImpossibleObservation:
             self.b = None
-            self.note = f"reset to {view.person_place}: {view.observation} fits no trajectory"
+            self.note = f"reset to {view.person_place}: {self.observed(view)} fits no trajectory"
 
     def _update(self, observation: str) -> np.ndarray:
         """The belief after ``wait`` and the person's move; a move the model never emits
@@ -409,11 +440,11 @@ class FullAteRobot(AteRobot):
                 self.note = f"wait (nothing to see); {self._describe()}"
                 return None
             try:
-                self.b = self._update(view.observation)
+                self.b = self._update(self.observed(view))
                 self.seen += 1
-                self.note = f"wait, saw {view.observation}; {self._describe()}"
+                self.note = f"wait, saw {self.observed(view)}; {self._describe()}"
             except ImpossibleObservation:
-                self._reset(view, f"{view.observation} fits no modelled behaviour")
+                self._reset(view, f"{self.observed(view)} fits no modelled behaviour")
                 if self.b is not None:
                     self._observe_after_reset(view)
             return None
@@ -460,6 +491,7 @@ class FullAteRobot(AteRobot):
         self.seen = 0
         self.full, self.policy = self.policies.get(tasks)  # type: ignore[attr-defined]
         assert self.full is not None
+        self._check_model(self.full)
         k = view.person_k if self.belief_kind == "partial" else None
         try:
             self.b = on_the_way(self.full, self.way, k)
@@ -493,6 +525,7 @@ class FullAteRobot(AteRobot):
             return False
         self.full, self.policy = self.policies.get(tasks)  # type: ignore[attr-defined]
         assert self.full is not None
+        self._check_model(self.full)
         self.perspective = "/".join(where)
         try:
             if self.belief_kind == "partial":
@@ -509,12 +542,12 @@ class FullAteRobot(AteRobot):
         assert self.b is not None and view.observation is not None
         why = self.note
         try:
-            self.b = self._update(view.observation)
+            self.b = self._update(self.observed(view))
             self.seen = 1
-            self.note = f"{why}; saw {view.observation}; {self._describe()}"
+            self.note = f"{why}; saw {self.observed(view)}; {self._describe()}"
         except ImpossibleObservation:
             self.b = None
-            self.note = f"{why}; {view.observation} fits none either"
+            self.note = f"{why}; {self.observed(view)} fits none either"
 
     def _update(self, observation: str) -> np.ndarray:
         """The belief after ``wait`` and the person's move (a move no trajectory of the
