@@ -1,0 +1,196 @@
+"""Studies over the HRC simulation that `reproduce` and the scripts share (issue 6).
+
+`location_study` measures what location observations (the person's (move, cell) instead
+of the move alone) do, per layout, to the ATE-POMDP (D) robot under ``b_partial`` and
+``b_full`` and to the full-model robot ``ate-d-full``: its thinking time, how often its
+indications name the person's true task (from the world's events: the task the person
+was on when the robot indicated, see `true_task`), collisions, resets, total time, and
+the sizes and solve times of the models its policy bank solved.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from atepomdp import layouts
+from atepomdp.behaviours import learn_behaviours
+from atepomdp.simulation.hrc import simulate
+from atepomdp.simulation.policies import AtePolicies, FullAtePolicies, solver_for
+from atepomdp.simulation.teammates import AteRobot, Teammate
+from atepomdp.simulation.world import World
+from atepomdp.solver.pomdpsolve import Solution
+
+#: every shipped layout, in the dissertation's order
+LAYOUTS: tuple[str, ...] = ("sample", "5x5a", "5x5b", "5x5c", "6x6", "7x7", "two-starts")
+#: (team, belief) pairs the location study compares
+LOCATION_CONFIGURATIONS: tuple[tuple[str, str], ...] = (
+    ("ate-d", "partial"),
+    ("ate-d", "full"),
+    ("ate-d-full", "partial"),
+)
+LOCATION_COLUMNS: tuple[str, ...] = (
+    "layout",
+    "team",
+    "belief",
+    "location_observations",
+    "episodes",
+    "indications",
+    "correct",
+    "wrong",
+    "observations_per_indication",
+    "thinking",
+    "collisions",
+    "resets",
+    "total_time",
+    "models",
+    "states",
+    "observations",
+    "solve_s",
+)
+
+
+def true_task(world: World, who: str, t: int) -> str | None:
+    """The task ``who`` was on when the robot indicated in step ``t``: its latest claim
+    before ``t`` (the one it acted on, or is acting on, in step ``t``; a claim made in step
+    ``t`` itself has shown the robot nothing yet), else its claim in step ``t``."""
+    before = [
+        what
+        for when, name, kind, what in world.events
+        if name == who and kind == "claim" and when < t
+    ]
+    if before:
+        return before[-1]
+    now = [
+        what
+        for when, name, kind, what in world.events
+        if name == who and kind == "claim" and when == t
+    ]
+    return now[-1] if now else None
+
+
+@dataclass
+class IndicationTally:
+    """The robot's indications over a simulation, each judged against the world's events."""
+
+    person: str = "human"
+    indications: int = 0
+    correct: int = 0
+    seen: int = 0  # observations the robot made before its indications, summed
+    wrong_ones: list[tuple[int, int, str, str]] = field(default_factory=list)
+
+    def __call__(self, episode: int, world: World, team: list[Teammate]) -> None:
+        """`simulate`'s ``after_episode`` hook: judge every indication of its ATE robot."""
+        for robot in team:
+            if not isinstance(robot, AteRobot):
+                continue
+            for t, _task, inferred, _mass, seen in robot.indications:
+                truth = true_task(world, self.person, t)
+                self.indications += 1
+                self.seen += seen
+                if inferred == truth:
+                    self.correct += 1
+                else:
+                    self.wrong_ones.append((episode, t, inferred, truth or "-"))
+
+
+@dataclass
+class SolveLog:
+    """Every model a policy bank solved: its size and the solver's wall time (as first
+    solved, also when the solution now comes from the cache)."""
+
+    rows: list[tuple[int, int, float]] = field(default_factory=list)
+
+    def __call__(self, model: object, solution: Solution) -> None:
+        """The ``record`` hook of `policies.solver_for`."""
+        pomdp = model.pomdp  # type: ignore[attr-defined]
+        self.rows.append((pomdp.n_states, len(pomdp.observations), solution.wall_time))
+
+
+def location_study(
+    names: Iterable[str] = LAYOUTS,
+    episodes: int = 20,
+    seed: int = 0,
+    order: str = "random",
+    configurations: Iterable[tuple[str, str]] = LOCATION_CONFIGURATIONS,
+    method: str = "auto",
+    cache: object = True,
+    binary: str | None = None,
+) -> pd.DataFrame:
+    """One row per layout, (team, belief) and location observations off / on.
+
+    ``correct`` is the fraction of indications naming the person's true task (NaN when the
+    robot never indicated), ``wrong`` their count; ``thinking``, ``collisions``,
+    ``resets`` and ``total_time`` are means per episode. ``models`` is how many models the
+    configuration's policy bank solved, ``states`` their states summed, ``observations``
+    the largest |Z| among them, ``solve_s`` the solver's wall times summed. One bank per
+    layout, team and option, shared by its beliefs (the sizes repeat on their rows).
+    """
+    rows = []
+    configurations = list(configurations)
+    for name in names:
+        layout = layouts.load(name)
+        behaviours = learn_behaviours(layout)
+        for location in (False, True):
+            banks: dict[str, tuple[object, SolveLog]] = {}
+            for team, _belief in configurations:
+                if team in banks:
+                    continue
+                log = SolveLog()
+                solve = solver_for(method, cache=cache, binary=binary, record=log)
+                cls = FullAtePolicies if team.endswith("-full") else AtePolicies
+                variant = "S" if team.startswith("ate-s") else "D"
+                bank = cls(behaviours, variant, solve=solve, location_observations=location)
+                banks[team] = (bank, log)
+            frames = {}
+            tallies = {}
+            for team, belief in configurations:
+                bank = banks[team][0]
+                tally = IndicationTally()
+                frames[(team, belief)] = simulate(
+                    layout,
+                    team=team,
+                    belief=belief,
+                    order=order,
+                    episodes=episodes,
+                    seed=seed,
+                    behaviours=behaviours,
+                    policies=lambda _name, bank=bank: bank,
+                    location_observations=location,
+                    after_episode=tally,
+                )
+                tallies[(team, belief)] = tally
+            for team, belief in configurations:
+                frame = frames[(team, belief)]
+                tally = tallies[(team, belief)]
+                robot = frame[frame["role"] == "robot"]
+                log = banks[team][1]
+                rows.append(
+                    {
+                        "layout": layout.name,
+                        "team": team,
+                        "belief": belief,
+                        "location_observations": location,
+                        "episodes": episodes,
+                        "indications": tally.indications,
+                        "correct": (
+                            tally.correct / tally.indications if tally.indications else np.nan
+                        ),
+                        "wrong": tally.indications - tally.correct,
+                        "observations_per_indication": (
+                            tally.seen / tally.indications if tally.indications else np.nan
+                        ),
+                        "thinking": float(robot["thinking"].mean()),
+                        "collisions": float(robot["collisions"].mean()),
+                        "resets": float(robot["resets"].mean()),
+                        "total_time": float(robot["total_time"].mean()),
+                        "models": len(log.rows),
+                        "states": sum(r[0] for r in log.rows),
+                        "observations": max((r[1] for r in log.rows), default=0),
+                        "solve_s": sum(r[2] for r in log.rows),
+                    }
+                )
+    return pd.DataFrame(rows, columns=list(LOCATION_COLUMNS))
