@@ -3,7 +3,8 @@
 `simulate(layout, team=..., order=..., episodes=20, seed=0)` returns the tidy episode frame;
 `summary(frame)` the mean/σ table of tables 4.1–4.12. Modules: `world` (the episode's
 state), `teammates` (people and robots), `hrc` (the loop and the teams), `policies` (the
-solved ATE-POMDPs), `metrics` (frames and summaries).
+solved ATE-POMDPs), `metrics` (frames and summaries), `studies` (measurements built on
+`simulate`, e.g. `location_study`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from atepomdp.simulation.hrc import (
     FULL_TEAMS,
     ORDERS,
     TEAMS,
+    bank_name,
     check_configuration,
     make_team,
     run_episode,
@@ -30,6 +32,7 @@ __all__ = [
     "ORDERS",
     "TEAMS",
     "SimulationError",
+    "bank_name",
     "check_configuration",
     "format_summary",
     "make_team",

@@ -15,6 +15,9 @@ Full models (issue 6, `FullAtePolicies`): D uses one `FullAteModel` of every per
 and task for the whole episode; S one per remaining-task set (its ``assist_X`` reward
 cannot tell a completed object from a free one, so the set must be the model's). Their
 grid seeds (`full_runtime_beliefs`) are every belief the full robots can start from.
+
+Both banks take ``location_observations`` (their models then observe (move, cell)); the
+grid seeds mean the same, and the cache keys on the file, which differs.
 """
 
 from __future__ import annotations
