@@ -80,12 +80,14 @@ def no_simulation(config: Configuration, episodes: int, seed: int) -> pd.DataFra
 
 
 def test_grid_has_the_dissertations_columns() -> None:
-    # tables 4.1/4.3–4.5/4.9/4.10 have 8 team groups, the arranged tables 6 (no S)
-    """The grid has the column groups of tables 4.1–4.12, S only in random order."""
+    # tables 4.1/4.3–4.5/4.9/4.10 have 8 team groups, the arranged tables 6 (no S); the
+    # full-model teams add 4 groups in random order and 2 (no S) in arranged order
+    """The grid has the column groups of tables 4.1–4.12, then the full-model teams;
+    S only in random order."""
     grid = experiment_grid()
-    assert len(grid) == len(LAYOUTS) * (8 + 6)
+    assert len(grid) == len(LAYOUTS) * ((8 + 4) + (6 + 2))
     arranged = [c for c in grid if c.order == "arranged"]
-    assert not [c for c in arranged if c.team == "ate-s"]
+    assert not [c for c in arranged if c.team in ("ate-s", "ate-s-full")]
     sample_random = [c.group for c in grid if c.layout == "sample" and c.order == "random"]
     assert sample_random == [
         "none",
@@ -96,7 +98,13 @@ def test_grid_has_the_dissertations_columns() -> None:
         "ate-s-partial",
         "ate-d-full",
         "ate-s-full",
+        "ate-d-full-partial",
+        "ate-s-full-partial",
+        "ate-d-full-full",
+        "ate-s-full-full",
     ]
+    dissertation = experiment_grid(teams=["none", "human", "random", "distance", "ate-d", "ate-s"])
+    assert len(dissertation) == len(LAYOUTS) * (8 + 6)
     assert all(bool(c.belief) == c.team.startswith("ate") for c in grid)
     assert len({c.key for c in grid}) == len(grid)
 
@@ -237,8 +245,10 @@ def test_sweep_resimulates_robot_teams_with_the_same_episodes(tmp_path: Path) ->
     base = experiment_grid(["sample"])
     costs = [0, 1, 2, 3]
     extra = sweep_grid(base, costs)
-    assert {c.team for c in extra} == {"random", "distance", "ate-d", "ate-s"}
-    assert len(extra) == (6 + 4) * 3  # robot-team groups: 6 in random, 4 in arranged order
+    robots = {"random", "distance", "ate-d", "ate-s", "ate-d-full", "ate-s-full"}
+    assert {c.team for c in extra} == robots
+    # robot-team groups: 6 + 4 full in random, 4 + 2 full in arranged order
+    assert len(extra) == (10 + 6) * 3
     store = tmp_path / "s"
     results = run_configurations(base, episodes=4, seed=1, store=store, simulate=fake_simulate)
     sweep = run_configurations(extra, episodes=4, seed=1, store=store, simulate=fake_simulate)
@@ -246,7 +256,7 @@ def test_sweep_resimulates_robot_teams_with_the_same_episodes(tmp_path: Path) ->
     lines = equation_lines(results, costs)
     # the fake adds exactly c per collision to the same episodes, so eq. 4.1 is exact
     merged = curves.merge(lines, on=["layout", "order", "team", "belief", "collision_cost"])
-    assert len(merged) == len(curves) == 14 * len(costs)
+    assert len(merged) == len(curves) == 20 * len(costs)
     np.testing.assert_allclose(merged["total_time_x"], merged["total_time_y"])
     human = curves[curves["team"] == "human"]["total_time"]
     assert human.nunique() == 2  # one value per order: the cost cannot change Human

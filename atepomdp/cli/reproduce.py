@@ -176,6 +176,7 @@ def command(
         solver=done.solved.table,
         model_files=done.solved.files,
         notes=done.solved.notes,
+        appendix_b=done.appendix_b,
     )
     done.seconds["report"] = time.perf_counter() - began
     total = time.perf_counter() - started

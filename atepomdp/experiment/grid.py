@@ -16,10 +16,21 @@ from dataclasses import dataclass
 
 LAYOUTS: tuple[str, ...] = ("sample", "5x5a", "5x5b", "5x5c", "6x6", "7x7")
 ORDERS: tuple[str, ...] = ("random", "arranged")
-TEAMS: tuple[str, ...] = ("none", "human", "random", "distance", "ate-d", "ate-s")
+TEAMS: tuple[str, ...] = (
+    "none",
+    "human",
+    "random",
+    "distance",
+    "ate-d",
+    "ate-s",
+    "ate-d-full",
+    "ate-s-full",
+)
 BELIEFS: tuple[str, ...] = ("partial", "full")
-ROBOT_TEAMS = frozenset({"random", "distance", "ate-d", "ate-s"})
-ATE_TEAMS = frozenset({"ate-d", "ate-s"})
+ATE_TEAMS = frozenset({"ate-d", "ate-s", "ate-d-full", "ate-s-full"})
+FULL_TEAMS = frozenset({"ate-d-full", "ate-s-full"})  # one model of every perspective
+ROBOT_TEAMS = frozenset({"random", "distance"}) | ATE_TEAMS
+S_TEAMS = frozenset({"ate-s", "ate-s-full"})  # random order only (dissertation §4.1.2)
 
 TEAM_LABELS: dict[str, str] = {
     "none": "None",
@@ -28,6 +39,8 @@ TEAM_LABELS: dict[str, str] = {
     "distance": "Distance",
     "ate-d": "ATE-POMDP (D)",
     "ate-s": "ATE-POMDP (S)",
+    "ate-d-full": "ATE-POMDP full (D)",
+    "ate-s-full": "ATE-POMDP full (S)",
 }
 BELIEF_LABELS: dict[str, str] = {"partial": "b_partial", "full": "b_full"}
 
@@ -66,14 +79,17 @@ class Configuration:
 def team_groups(order: str, teams: Iterable[str] = TEAMS) -> list[tuple[str, str]]:
     """(team, belief) column groups of one order, in the dissertation's column order.
 
-    Non-ATE teams first, then b_partial's ATE teams, then b_full's; S only in random order.
+    Non-ATE teams first, then b_partial's ATE teams, then b_full's (the dissertation's
+    columns), then the full-model teams as extra columns the same way; S only in random
+    order.
     """
     chosen = [t for t in TEAMS if t in set(teams)]
     if order == "arranged":
-        chosen = [t for t in chosen if t != "ate-s"]
+        chosen = [t for t in chosen if t not in S_TEAMS]
     groups = [(t, "") for t in chosen if t not in ATE_TEAMS]
-    for belief in BELIEFS:
-        groups += [(t, belief) for t in chosen if t in ATE_TEAMS]
+    for kind in (ATE_TEAMS - FULL_TEAMS, FULL_TEAMS):
+        for belief in BELIEFS:
+            groups += [(t, belief) for t in chosen if t in kind]
     return groups
 
 

@@ -2,7 +2,8 @@
 
 The stages run in a fixed order: every policy the robots need is solved through the
 solver cache first (so parallel simulation workers only read the cache), then the
-main experiment at c = 1, then the robot teams at every other cost of the sweep.
+main experiment at c = 1, then the robot teams at every other cost of the sweep, then
+Appendix B's 8 intentions on the Two-Starts layout (issue 6).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from atepomdp.experiment.appendix_b import AppendixB, appendix_b
 from atepomdp.experiment.grid import ATE_TEAMS, Configuration, experiment_grid
 from atepomdp.experiment.runner import Simulator, run_configurations, store_folder
 from atepomdp.experiment.simulate import Simulation
@@ -50,6 +52,7 @@ class Reproduction:
     sweep_results: pd.DataFrame
     solved: SolvedModels
     seconds: dict[str, float] = field(default_factory=dict)
+    appendix_b: AppendixB | None = None
 
 
 # the parts of the package that do not change a simulated episode
@@ -119,4 +122,7 @@ def run_reproduction(
 
     results = stage("experiments", base)
     sweep_results = stage("cost sweep", sweep)
-    return Reproduction(results, sweep_results, solved, seconds)
+    began = time.perf_counter()
+    appendix = appendix_b(cache=True)
+    seconds["appendix B"] = time.perf_counter() - began
+    return Reproduction(results, sweep_results, solved, seconds, appendix)

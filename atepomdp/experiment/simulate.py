@@ -2,9 +2,10 @@
 
 A thin adapter: it maps a `Configuration` to the simulation's arguments, and hands the
 simulation a policy bank (`atepomdp.simulation.policies.AtePolicies`, the simulation's
-own) whose solve function is the preparation stage's `Solver`, so every policy comes
-out of the solution cache. Banks are kept per process and layout: a worker loads each
-policy once however many configurations it runs.
+own; `FullAtePolicies` for the full-model teams' `D-full` / `S-full`) whose solve
+function is the preparation stage's `Solver`, so every policy comes out of the solution
+cache. Banks are kept per process and layout: a worker loads each policy once however
+many configurations it runs.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from dataclasses import dataclass, field
 import pandas as pd
 
 from atepomdp.experiment.grid import Configuration
-from atepomdp.experiment.solving import Solver
+from atepomdp.experiment.solving import FULL_VARIANTS, Solver
 
 _BANKS: dict[tuple[str, str, str], object] = {}
 
@@ -26,15 +27,21 @@ class Simulation:
     solver: Solver = field(default_factory=Solver)
 
     def bank(self, layout: str, variant: str) -> object:
-        """This process's policy bank for a layout and variant (made on first use)."""
+        """This process's policy bank for a layout and variant (`D`, `S`, `D-full`,
+        `S-full`), made on first use."""
         from atepomdp import layouts
         from atepomdp.behaviours import learn_behaviours
-        from atepomdp.simulation.policies import AtePolicies
+        from atepomdp.simulation.policies import AtePolicies, FullAtePolicies
 
         key = (layout, variant, self.solver.fingerprint)
         if key not in _BANKS:
             behaviours = learn_behaviours(layouts.load(layout))
-            _BANKS[key] = AtePolicies(behaviours, variant, solve=self.solver.solve)
+            if variant in FULL_VARIANTS:
+                _BANKS[key] = FullAtePolicies(
+                    behaviours, FULL_VARIANTS[variant], solve=self.solver.solve
+                )
+            else:
+                _BANKS[key] = AtePolicies(behaviours, variant, solve=self.solver.solve)
         return _BANKS[key]
 
     def __call__(self, config: Configuration, episodes: int, seed: int) -> pd.DataFrame:

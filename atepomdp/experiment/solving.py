@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from atepomdp import layouts
-from atepomdp.ate import AteModel, build_ate_model
+from atepomdp.ate import AteModel, FullAteModel, build_ate_model, build_full_ate_model
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.experiment.grid import Configuration
 from atepomdp.policy import AlphaVectorPolicy
@@ -39,6 +39,8 @@ from atepomdp.solver.files import write_atomic
 from atepomdp.solver.pomdpsolve import PomdpSolve, Solution, SolverError, find_binary
 
 EXACT_BUDGET_SECONDS = 10.0  # per model; beyond it the grid method is used
+FULL_EXACT_BUDGET_SECONDS = 2.0  # per full model (issue 6): at most the budget above
+FULL_EXACT_MAX_STATES = 50  # larger full models go to the grid method directly
 SOLVER_COLUMNS: tuple[str, ...] = (
     "model",
     "layout",
@@ -46,16 +48,25 @@ SOLVER_COLUMNS: tuple[str, ...] = (
     "perspective",
     "tasks",
     "states",
+    "observations",
     "method",
     "vectors",
     "seconds",
+    "exact",
     "check",
 )
+FULL_VARIANTS = {"D-full": "D", "S-full": "S"}  # the full teams' bank names
+AnyModel = AteModel | FullAteModel
+BANKS = {"ate-d": "D", "ate-s": "S", "ate-d-full": "D-full", "ate-s-full": "S-full"}
+"""The policy bank (`policies(variant)` of the simulation) each ATE team thinks with."""
 
 
 @dataclass(frozen=True)
 class ModelSpec:
-    """Which ATE-POMDP: layout, variant D/S, perspective, and (S only) its tasks."""
+    """Which ATE-POMDP: layout, variant D/S, perspective, and (S only) its tasks.
+
+    A full model (issue 6) holds every perspective: its perspective is `FULL`.
+    """
 
     layout: str
     variant: str
@@ -63,23 +74,45 @@ class ModelSpec:
     tasks: tuple[str, ...] | None = None
 
     @property
+    def full(self) -> bool:
+        """Whether this is the single model of every perspective."""
+        return self.perspective == FULL
+
+    @property
     def name(self) -> str:
-        """A file name stem: `sample-D-H`, `7x7-S-A-BCD`."""
+        """A file name stem: `sample-D-H`, `7x7-S-A-BCD`, `7x7-D-full`, `7x7-S-full-ABC`."""
         tail = f"-{''.join(self.tasks)}" if self.tasks else ""
         return f"{self.layout}-{self.variant}-{self.perspective}{tail}"
 
 
-def spec_of(model: AteModel) -> ModelSpec:
+FULL = "full"  # the perspective column of a full model
+
+
+def spec_of(model: AnyModel) -> ModelSpec:
     """The spec a built model answers to (S models are keyed by their tasks)."""
     tasks = tuple(model.tasks) if model.variant == "S" else None
-    return ModelSpec(model.layout or "", model.variant, model.perspective, tasks)
+    perspective = FULL if isinstance(model, FullAteModel) else model.perspective
+    return ModelSpec(model.layout or "", model.variant, perspective, tasks)
 
 
 def needed_models(layout_name: str, variants: Iterable[str]) -> list[ModelSpec]:
-    """Every model a robot of these variants can ask for on this layout."""
+    """Every model a robot of these variants (`D`, `S`, `D-full`, `S-full`) can ask for.
+
+    D-full is one model of every perspective and task; S-full one per remaining-task set
+    (`atepomdp.simulation.policies.FullAtePolicies`), largest first.
+    """
     layout = layouts.load(layout_name)
     specs: list[ModelSpec] = []
     for variant in variants:
+        if variant == "D-full":
+            specs.append(ModelSpec(layout.name, "D", FULL))
+            continue
+        if variant == "S-full":
+            tasks = list(layout.tasks)
+            for size in range(len(tasks), 0, -1):
+                for chosen in itertools.combinations(tasks, size):
+                    specs.append(ModelSpec(layout.name, "S", FULL, tuple(chosen)))
+            continue
         for perspective in layout.perspectives():
             if variant == "D":
                 specs.append(ModelSpec(layout.name, "D", perspective))
@@ -91,16 +124,20 @@ def needed_models(layout_name: str, variants: Iterable[str]) -> list[ModelSpec]:
     return specs
 
 
-def build(spec: ModelSpec) -> AteModel:
+def build(spec: ModelSpec) -> AnyModel:
     """Build the model of a spec from the layout's learned behaviours."""
     behaviours = learn_behaviours(layouts.load(spec.layout))
+    if spec.full:
+        return build_full_ate_model(behaviours, spec.variant, tasks=spec.tasks)
     return build_ate_model(behaviours, spec.perspective, spec.variant, tasks=spec.tasks)
 
 
-def start_beliefs(model: AteModel) -> np.ndarray:
+def start_beliefs(model: AnyModel) -> np.ndarray:
     """Every belief the robot can start this model from (the simulation's own definition)."""
-    from atepomdp.simulation.policies import runtime_beliefs
+    from atepomdp.simulation.policies import full_runtime_beliefs, runtime_beliefs
 
+    if isinstance(model, FullAteModel):
+        return full_runtime_beliefs(model)
     return runtime_beliefs(model)
 
 
@@ -122,7 +159,23 @@ class Solver:
         methods = ",".join(f"{k}={v}" for k, v in sorted(self.methods.items()))
         return f"{self.budget}|{self.binary}|{methods}"
 
-    def options(self, model: AteModel, method: str) -> PomdpSolve:
+    def exact_budget(self, model: AnyModel) -> float | None:
+        """Seconds of exact incprune for a model; None: straight to the grid method.
+
+        Full models get the smaller `FULL_EXACT_BUDGET_SECONDS` (never more than the
+        budget), and only up to `FULL_EXACT_MAX_STATES` states (the one-task S models).
+        On Sample exact incprune finished on 2 of the 12 full models of 57 states and
+        more within 2 s, and an epoch begun before the limit ran on to the solver's
+        deadline (about 30 s more, then SIGINT): trying them cost the cold run minutes.
+        `scripts/bench_full_models.py` measures their exact solves instead.
+        """
+        if not isinstance(model, FullAteModel):
+            return self.budget
+        if model.pomdp.n_states > FULL_EXACT_MAX_STATES:
+            return None
+        return min(self.budget, FULL_EXACT_BUDGET_SECONDS)
+
+    def options(self, model: AnyModel, method: str) -> PomdpSolve:
         """The exact solver options for one model and method (the cache key depends on them)."""
         if method == "grid":  # the options of `atepomdp.simulation.policies.grid`
             beliefs = start_beliefs(model)
@@ -139,15 +192,17 @@ class Solver:
             horizon=model.horizon,
             binary=self.binary,
             cache=True,
-            time_limit=self.budget,
+            time_limit=self.exact_budget(model) or self.budget,
         )
 
-    def run(self, model: AteModel, method: str | None = None) -> Solution:
-        """Solve (or fetch) one model with its chosen method (incprune unless told)."""
-        chosen = method or self.methods.get(spec_of(model).name, "incprune")
+    def run(self, model: AnyModel, method: str | None = None) -> Solution:
+        """Solve (or fetch) one model with its chosen method (incprune unless told, or
+        grid for a model whose exact budget is none)."""
+        default = "incprune" if self.exact_budget(model) is not None else "grid"
+        chosen = method or self.methods.get(spec_of(model).name, default)
         return self.options(model, chosen).solve(model.pomdp)
 
-    def solve(self, model: AteModel) -> AlphaVectorPolicy:
+    def solve(self, model: AnyModel) -> AlphaVectorPolicy:
         """The policy bank's `solve(model) -> policy`."""
         return self.run(model).policy
 
@@ -163,7 +218,7 @@ class SolvedModels:
     reused: int = 0  # models taken from an earlier run (nothing solved, not even from cache)
 
 
-def _grid_check(solver: Solver, model: AteModel, exact: Solution) -> float:
+def _grid_check(solver: Solver, model: AnyModel, exact: Solution) -> float:
     """Largest |V_grid(b) − V_exact(b)| over the start beliefs."""
     grid = solver.run(model, "grid")
     beliefs = start_beliefs(model)
@@ -172,7 +227,7 @@ def _grid_check(solver: Solver, model: AteModel, exact: Solution) -> float:
     return float(np.max(np.abs(grid_values - exact_values)))
 
 
-def decision_key(model: AteModel, solver: Solver) -> str:
+def decision_key(model: AnyModel, solver: Solver) -> str:
     """What a remembered method choice depends on: the model's text, budget and binary."""
     binary = binary_identity(find_binary(solver.binary))
     text = format_pomdp(model.pomdp)
@@ -189,11 +244,24 @@ def solve_model(
     """
     model = build(spec)
     began = time.perf_counter()
-    method = known or "incprune"
-    solution = solver.run(model, method)
-    if method == "incprune" and solution.time_limited:
+    budget = solver.exact_budget(model)
+    method = known or ("incprune" if budget is not None else "grid")
+    failed = ""
+    try:
+        solution = solver.run(model, method)
+    except SolverError as exc:  # e.g. stopped at the deadline in the middle of an epoch
+        if method != "incprune":
+            raise
+        failed = str(exc).splitlines()[0]
+    exact = f"{solution.wall_time:.3f}" if method == "incprune" and not failed else ""
+    if method == "incprune" and (failed or solution.time_limited):
         method = "grid"
         solution = solver.run(model, "grid")
+    if method == "grid":  # what became of the exact attempt
+        if budget is None:
+            exact = f"not tried (> {FULL_EXACT_MAX_STATES} states)"
+        else:
+            exact = f"did not finish in {budget:g} s" + (f" ({failed})" if failed else "")
     seconds = solution.wall_time if solution.cached else time.perf_counter() - began
     difference = float("nan")
     if check and method == "incprune":
@@ -211,9 +279,11 @@ def solve_model(
         perspective=spec.perspective,
         tasks="".join(spec.tasks or model.tasks),
         states=model.pomdp.n_states,
+        observations=model.pomdp.n_observations,
         method=method,
         vectors=solution.n_vectors,
         seconds=round(float(seconds), 3),
+        exact=exact,
         check=difference,
     )
     return row, method, files
@@ -259,7 +329,7 @@ def prepare_policies(
     """
     variants: dict[str, list[str]] = {}
     for config in configs:
-        variant = {"ate-d": "D", "ate-s": "S"}.get(config.team)
+        variant = BANKS.get(config.team)
         if variant is not None and variant not in variants.setdefault(config.layout, []):
             variants[config.layout].append(variant)
     solver = Solver(budget=budget, binary=binary)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import io
 import shutil
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
@@ -18,6 +19,9 @@ from atepomdp.report.figures import COST_FIGURES, TOTAL_TIME_FIGURES, cost_figur
 from atepomdp.report.pictures import layout_pictures
 from atepomdp.report.tables import results_table, to_csv, to_latex, to_markdown
 from atepomdp.solver.files import write_atomic
+
+if TYPE_CHECKING:
+    from atepomdp.experiment.appendix_b import AppendixB
 
 
 def frame_csv(frame: pd.DataFrame) -> str:
@@ -67,6 +71,9 @@ def write_report(
     solver: pd.DataFrame,
     model_files: list[Path],
     notes: list[str] | None = None,
+    appendix_b: AppendixB | None = None,
+    location: pd.DataFrame | None = None,
+    location_note: str = "",
 ) -> Path:
     """Write every output of `make reproduce` into `out`; returns report.md's path."""
     out = Path(out)
@@ -88,7 +95,12 @@ def write_report(
         costs=costs,
         solver=solver,
         notes=list(notes or []),
+        appendix_b=appendix_b,
+        location=location,
+        location_note=location_note,
     )
+    if location is not None:
+        write_atomic(out / "location.csv", frame_csv(location))
     inputs.tables = write_tables(out, results)
     for layout in dict.fromkeys(results["layout"]):
         path = total_time_figure(

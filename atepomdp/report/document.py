@@ -1,15 +1,23 @@
-"""`report.md`: the reproduction's run, solver table, tables, figures and §4.3 findings."""
+"""`report.md`: the reproduction's run, solver table, tables, figures and §4.3 findings,
+the full-model teams against the per-perspective ones, Appendix B and location
+observations (issue 6)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
 from atepomdp.report import findings as fnd
 from atepomdp.report.comparison import dissertation_table, side_by_side_markdown
-from atepomdp.report.tables import results_table
+from atepomdp.report.tables import group_label, results_table
+
+if TYPE_CHECKING:
+    from atepomdp.experiment.appendix_b import AppendixB
+
+PER_PERSPECTIVE = {"ate-d-full": "ate-d", "ate-s-full": "ate-s"}  # full team -> its twin
 
 DISSERTATION_TABLES = {
     ("sample", "random"): "4.1",
@@ -41,6 +49,9 @@ class ReportInputs:
     pictures: list[tuple[str, str]] = field(default_factory=list)
     models: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    appendix_b: AppendixB | None = None
+    location: pd.DataFrame | None = None  # the location-observation study, once there
+    location_note: str = ""  # why there is no study table, when there is none
 
 
 def report_markdown(inputs: ReportInputs) -> str:
@@ -73,6 +84,12 @@ def report_markdown(inputs: ReportInputs) -> str:
     out += _findings_section(inputs.results, tables)
     out += ["", "## Resets of the ATE robots", ""]
     out += _resets_section(inputs.results)
+    out += ["", "## Full single model against the per-perspective models", ""]
+    out += _full_models_section(inputs.results, inputs.solver)
+    out += ["", "## Appendix B", ""]
+    out += _appendix_b_section(inputs.appendix_b)
+    out += ["", "## Location observations", ""]
+    out += _location_section(inputs.location, inputs.location_note)
     out += ["", "## Tables", ""]
     for (layout, order), files in inputs.tables.items():
         number = DISSERTATION_TABLES.get((layout, order), "")
@@ -179,7 +196,7 @@ def _findings_section(results: pd.DataFrame, tables: pd.DataFrame) -> list[str]:
 
 def _resets_section(results: pd.DataFrame) -> list[str]:
     """Mean resets per episode of each ATE team (the robot re-initialised its model)."""
-    ate = results[results["team"].isin(["ate-d", "ate-s"])]
+    ate = results[results["team"].isin(["ate-d", "ate-s", *PER_PERSPECTIVE])]
     if ate.empty:
         return ["No ATE-POMDP team in this run."]
     episodes = ate.drop_duplicates(["layout", "order", "team", "belief", "episode"])
@@ -187,13 +204,138 @@ def _resets_section(results: pd.DataFrame) -> list[str]:
     lines = [
         "A reset: the person was not where the robot's model assumed (an impossible "
         "observation), so the robot loaded the model of the person's true perspective "
-        "(SPEC §7). Mean resets per episode:",
+        "(SPEC §7). The full-model teams have no perspective oracle: their reset is an "
+        "observation no modelled behaviour explains, after which they widen their belief "
+        "to every perspective. Mean resets per episode:",
         "",
         "| layout | order | team | belief | resets |",
         "|---|---|---|---|---:|",
     ]
     for (layout, order, team, belief), value in means.items():
         lines.append(f"| {layout} | {order} | {team} | {belief} | {value:.2f} |")
+    return lines
+
+
+def _episode_means(results: pd.DataFrame) -> pd.DataFrame:
+    """Mean total time, collisions and resets per team episode, by layout/order/team/belief."""
+    keys = ["layout", "order", "team", "belief"]
+    episodes = results.drop_duplicates([*keys, "episode"])
+    return episodes.groupby(keys, sort=False)[["total_time", "collisions", "resets"]].mean()
+
+
+def _full_models_section(results: pd.DataFrame, solver: pd.DataFrame) -> list[str]:
+    """The full-model teams next to their per-perspective twins, then the models' sizes."""
+    full = results[results["team"].isin(list(PER_PERSPECTIVE))]
+    if full.empty:
+        return ["No full-model team in this run."]
+    means = _episode_means(results)
+    lines = [
+        "ATE-POMDP full (D) and (S) think with one model holding the trajectories of every "
+        "perspective, so they never ask where the person is (no perspective oracle); the "
+        "per-perspective teams load the model of the person's perspective, told by the "
+        "simulation after every completed task. Same episodes (start cells and orders) for "
+        "both. Means per episode at c = 1; Δ = full − per-perspective.",
+        "",
+        "| layout | order | belief | team | total time | collisions | resets "
+        "| Δ total | Δ collisions | Δ resets |",
+        "|---|---|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for layout, order, team, belief in dict.fromkeys(
+        zip(full["layout"], full["order"], full["team"], full["belief"], strict=True)
+    ):
+        twin = (layout, order, PER_PERSPECTIVE[team], belief)
+        for key in (twin, (layout, order, team, belief)):
+            if key not in means.index:
+                continue
+            row = means.loc[key]
+            cells = [f"{row[m]:.2f}" for m in ("total_time", "collisions", "resets")]
+            deltas = ["", "", ""]
+            if key[2] == team and twin in means.index:
+                deltas = [f"{row[m] - means.loc[twin][m]:+.2f}" for m in means.columns]
+            name = group_label(key[2], "")
+            lines.append(
+                f"| {layout} | {order} | {belief} | {name} | {' | '.join(cells)} "
+                f"| {' | '.join(deltas)} |"
+            )
+    lines += ["", *_model_sizes(solver)]
+    return lines
+
+
+def _model_sizes(solver: pd.DataFrame) -> list[str]:
+    """Per layout and variant: the per-perspective models against the full ones."""
+    if solver.empty or "observations" not in solver.columns:
+        return ["No solver table with model sizes in this run."]
+    lines = [
+        "Model sizes and solve times (from `solver.csv`): per layout and variant, the "
+        "per-perspective models (D: one per perspective; S: one per perspective and "
+        "remaining-task set) against the full models (D: one; S: one per remaining-task "
+        "set). States and observations of the largest model; seconds summed over the "
+        "models (the grid solve plus any exact attempt). Exact incprune was tried on the "
+        "full models within a smaller budget: `exact` counts the full models it finished "
+        "on and names the largest one's outcome.",
+        "",
+        "| layout | variant | models | states (largest) | observations | seconds (sum) "
+        "| full models | full states (largest) | full observations | full seconds (sum) "
+        "| exact on the full models |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    is_full = solver["perspective"] == "full"
+    for (layout, variant), part in solver.groupby(["layout", "variant"], sort=False):
+        per, full = part[~is_full.loc[part.index]], part[is_full.loc[part.index]]
+        if full.empty:
+            continue
+        largest = full.loc[full["states"].idxmax()]
+        exact = full["method"].eq("incprune").sum()
+        outcome = str(largest["exact"]) if isinstance(largest["exact"], str) else ""
+        if largest["method"] == "incprune":
+            outcome = f"finished in {outcome} s" if outcome else "finished"
+        lines.append(
+            f"| {layout} | {variant} | {len(per)} | {_int(per['states'].max())} "
+            f"| {_int(per['observations'].max())} | {per['seconds'].sum():.1f} | {len(full)} "
+            f"| {_int(largest['states'])} | {_int(largest['observations'])} "
+            f"| {full['seconds'].sum():.1f} | {exact}/{len(full)}; largest: {outcome} |"
+        )
+    return lines
+
+
+def _int(value: object) -> str:
+    """A count cell ('' when missing)."""
+    return "" if pd.isna(value) else str(int(value))  # type: ignore[arg-type]
+
+
+def _appendix_b_section(result: AppendixB | None) -> list[str]:
+    """The 8-intention table of the Two-Starts layout and why 6/8 against 8/8."""
+    if result is None:
+        return ["Not measured in this run."]
+    lines = [
+        "The Two-Starts layout (two start cells H1, H2): for each of the 8 (start, task) "
+        "intentions the person walks its learned trajectory and the robot follows its "
+        "solved D policy from b_partial(0). A single start-agnostic model (the "
+        "trajectories of both starts, one action per task) against one model per start "
+        "(the model of the true start), and the single model with location observations.",
+        "",
+        *result.markdown(),
+        "",
+        result.explanation(),
+    ]
+    return lines
+
+
+def _location_section(study: pd.DataFrame | None, note: str) -> list[str]:
+    """The location-observation study's frame as a table, per layout."""
+    if study is None or study.empty:
+        return [note or "The location-observation study did not run."]
+    lines = [
+        "Each observation is the pair (move, cell the person then stands in) instead of "
+        "the move alone, |Z| ≤ |A|·|cells|. Per layout, what it does to the models' size "
+        "and solve time and to the robots' thinking time and correctness (the study of "
+        "`atepomdp.simulation`, run here as is).",
+        "",
+        "| " + " | ".join(str(c) for c in study.columns) + " |",
+        "|" + "---|" * len(study.columns),
+    ]
+    for row in study.itertuples(index=False):
+        lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
     return lines
 
 

@@ -46,6 +46,10 @@ COLOURS: dict[tuple[str, str], str] = {
     ("ate-s", "partial"): "#2ca02c",
     ("ate-d", "full"): "#17becf",
     ("ate-s", "full"): "#9467bd",
+    ("ate-d-full", "partial"): "#8c564b",
+    ("ate-s-full", "partial"): "#bcbd22",
+    ("ate-d-full", "full"): "#e377c2",
+    ("ate-s-full", "full"): "#393b79",
 }
 METADATA = {"Software": None}  # no version string: the same figure gives the same bytes
 
