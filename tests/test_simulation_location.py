@@ -18,7 +18,12 @@ from atepomdp.behaviours import Behaviours, learn_behaviours
 from atepomdp.cli import cli
 from atepomdp.simulation import SimulationError, simulate
 from atepomdp.simulation.hrc import bank_name, make_team, run_episode
-from atepomdp.simulation.policies import AtePolicies, FullAtePolicies, solver_for
+from atepomdp.simulation.policies import (
+    AtePolicies,
+    FullAtePolicies,
+    bank_for,
+    solver_for,
+)
 from atepomdp.simulation.studies import location_study, true_task
 from atepomdp.simulation.teammates import AteRobot, FullAteRobot, Person
 from atepomdp.simulation.world import World
@@ -55,11 +60,7 @@ def banks(solve):
     def get(layout: str, name: str) -> object:
         """The bank of ``name`` (e.g. ``D-full-loc``) on ``layout``."""
         if (layout, name) not in made:
-            variant, *rest = name.split("-")
-            cls = FullAtePolicies if "full" in rest else AtePolicies
-            made[(layout, name)] = cls(
-                behaviours(layout), variant, solve=solve, location_observations="loc" in rest
-            )
+            made[(layout, name)] = bank_for(behaviours(layout), name, solve=solve)
         return made[(layout, name)]
 
     return get
@@ -275,11 +276,23 @@ def test_true_task_from_the_events() -> None:
 
 
 def test_bank_names() -> None:
-    """The names make_team asks a policies callable for."""
+    """The names make_team asks a policies callable for, and the banks they make."""
     assert bank_name("D", False, False) == "D"
     assert bank_name("S", True, False) == "S-full"
     assert bank_name("D", False, True) == "D-loc"
     assert bank_name("S", True, True) == "S-full-loc"
+    b = behaviours("sample")
+    for name, cls, variant, location in [
+        ("D", AtePolicies, "D", False),
+        ("S-full", FullAtePolicies, "S", False),
+        ("D-loc", AtePolicies, "D", True),
+        ("S-full-loc", FullAtePolicies, "S", True),
+    ]:
+        bank = bank_for(b, name, solve=lambda m: None)
+        assert type(bank) is cls
+        assert (bank.variant, bank.location_observations) == (variant, location)
+    with pytest.raises(ValueError, match="unknown policy bank"):
+        bank_for(b, "D-fast")
 
 
 def test_cli_simulate_and_trace(solver_binary, tmp_path) -> None:

@@ -308,3 +308,26 @@ class FullAtePolicies(AtePolicies):
     def __len__(self) -> int:
         """How many full models have been solved (or fetched) so far."""
         return len(self._full)
+
+
+def bank_for(
+    behaviours: Behaviours,
+    name: str,
+    solve: Solve | None = None,
+    rewards: AteRewards | None = None,
+    preference: Iterable[str] | None = None,
+) -> AtePolicies:
+    """The policy bank ``make_team`` asks for by name (`hrc.bank_name`): ``D`` / ``S`` an
+    `AtePolicies`, ``-full`` a `FullAtePolicies`, ``-loc`` with location observations."""
+    variant, *flags = name.split("-")
+    if variant not in ("D", "S") or any(f not in ("full", "loc") for f in flags):
+        raise ValueError(f"unknown policy bank {name!r} (e.g. D, S-full, D-loc, S-full-loc)")
+    cls = FullAtePolicies if "full" in flags else AtePolicies
+    return cls(
+        behaviours,
+        variant,
+        solve=solve,
+        rewards=rewards,
+        preference=preference,
+        location_observations="loc" in flags,
+    )

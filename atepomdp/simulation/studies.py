@@ -18,8 +18,8 @@ import pandas as pd
 
 from atepomdp import layouts
 from atepomdp.behaviours import learn_behaviours
-from atepomdp.simulation.hrc import simulate
-from atepomdp.simulation.policies import AtePolicies, FullAtePolicies, solver_for
+from atepomdp.simulation.hrc import FULL_TEAMS, bank_name, simulate
+from atepomdp.simulation.policies import bank_for, solver_for
 from atepomdp.simulation.teammates import AteRobot, Teammate
 from atepomdp.simulation.world import World
 from atepomdp.solver.pomdpsolve import Solution
@@ -141,10 +141,9 @@ def location_study(
                     continue
                 log = SolveLog()
                 solve = solver_for(method, cache=cache, binary=binary, record=log)
-                cls = FullAtePolicies if team.endswith("-full") else AtePolicies
                 variant = "S" if team.startswith("ate-s") else "D"
-                bank = cls(behaviours, variant, solve=solve, location_observations=location)
-                banks[team] = (bank, log)
+                name = bank_name(variant, team in FULL_TEAMS, location)
+                banks[team] = (bank_for(behaviours, name, solve=solve), log)
             frames = {}
             tallies = {}
             for team, belief in configurations:
