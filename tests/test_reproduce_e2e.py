@@ -107,7 +107,16 @@ def test_files_and_structure(run: tuple[Path, str]) -> None:
         assert (out / "models" / "sample" / f"{name}.alpha").stat().st_size > 0
     checked = solver["check"].dropna()
     assert len(checked) > 0 and (checked.abs() < 1e-6).all()  # grid = exact at start beliefs
+    # the location study: every layout of the run and Two-Starts, with the option off and on;
+    # the same states, more observations (a (move, cell) pair per observation)
+    location = pd.read_csv(out / "location.csv")
+    assert set(location["layout"]) == {"sample", "two-starts"}
+    for _, part in location.groupby(["layout", "team", "belief"]):
+        assert sorted(part["location_observations"]) == [False, True]
+        off, on = (part[part["location_observations"] == v].iloc[0] for v in (False, True))
+        assert on["states"] == off["states"] and on["observations"] > off["observations"]
     report = (out / "report.md").read_text()
+    assert report.count("| two-starts | ate-d | ") == 4  # D: 2 beliefs x off/on
     for heading in (
         "## Solved models",
         "## Sample gridworld against the dissertation",

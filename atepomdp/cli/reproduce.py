@@ -134,6 +134,13 @@ class _Bars:
     show_default=True,
     help="Seconds of exact incprune per model before the grid method is used.",
 )
+@click.option(
+    "--location-study/--no-location-study",
+    "location",
+    default=True,
+    show_default=True,
+    help="Also run the location-observation study (issue 6) on the layouts and Two-Starts.",
+)
 @click.pass_context
 def command(
     ctx: click.Context,
@@ -144,6 +151,7 @@ def command(
     seed: int,
     costs: tuple[int, ...],
     budget: float,
+    location: bool,
 ) -> None:
     """Run chapter 4's experiments and write tables, figures and report.md into OUT."""
     from atepomdp.experiment.reproduction import Plan, run_reproduction
@@ -160,6 +168,7 @@ def command(
         jobs=jobs,
         costs=costs,
         budget=budget,
+        location_study=location,
     )
     try:
         done = run_reproduction(plan, progress=bars)
@@ -177,6 +186,8 @@ def command(
         model_files=done.solved.files,
         notes=done.solved.notes,
         appendix_b=done.appendix_b,
+        location=done.location,
+        location_note=done.location_note,
     )
     done.seconds["report"] = time.perf_counter() - began
     total = time.perf_counter() - started

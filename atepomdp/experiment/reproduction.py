@@ -3,14 +3,18 @@
 The stages run in a fixed order: every policy the robots need is solved through the
 solver cache first (so parallel simulation workers only read the cache), then the
 main experiment at c = 1, then the robot teams at every other cost of the sweep, then
-Appendix B's 8 intentions on the Two-Starts layout (issue 6).
+Appendix B's 8 intentions on the Two-Starts layout and the simulation's location-
+observation study (`atepomdp.simulation.studies.location_study`, one layout per worker,
+its frame stored beside the episodes so a warm run reads it back) (issue 6).
 """
 
 from __future__ import annotations
 
 import hashlib
+import io
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,6 +26,9 @@ from atepomdp.experiment.runner import Simulator, run_configurations, store_fold
 from atepomdp.experiment.simulate import Simulation
 from atepomdp.experiment.solving import EXACT_BUDGET_SECONDS, SolvedModels, prepare_policies
 from atepomdp.experiment.sweep import sweep_grid
+from atepomdp.solver.files import write_atomic
+
+STUDY_LAYOUTS: tuple[str, ...] = ("two-starts",)  # studied besides the plan's layouts
 
 Progress = Callable[[str, int], Callable[[Configuration, bool], None]]
 """progress(stage, total) -> on_done(config, cached), called once per stage."""
@@ -42,6 +49,7 @@ class Plan:
     costs: tuple[int, ...] = tuple(range(11))
     base_cost: int = 1
     budget: float = EXACT_BUDGET_SECONDS
+    location_study: bool = True
 
 
 @dataclass
@@ -53,6 +61,8 @@ class Reproduction:
     solved: SolvedModels
     seconds: dict[str, float] = field(default_factory=dict)
     appendix_b: AppendixB | None = None
+    location: pd.DataFrame | None = None
+    location_note: str = ""
 
 
 # the parts of the package that do not change a simulated episode
@@ -125,4 +135,52 @@ def run_reproduction(
     began = time.perf_counter()
     appendix = appendix_b(cache=True)
     seconds["appendix B"] = time.perf_counter() - began
-    return Reproduction(results, sweep_results, solved, seconds, appendix)
+    location, note = None, "Not run (`--no-location-study`)."
+    if plan.location_study:
+        began = time.perf_counter()
+        layouts = (*plan.layouts, *(n for n in STUDY_LAYOUTS if n not in plan.layouts))
+        location = location_frame(layouts, plan.episodes, plan.seed, store, plan.jobs)
+        note = ""
+        seconds["location study"] = time.perf_counter() - began
+    return Reproduction(results, sweep_results, solved, seconds, appendix, location, note)
+
+
+def _study_one(layout: str, episodes: int, seed: int) -> pd.DataFrame:
+    """The location study of one layout (a worker's task)."""
+    from atepomdp.simulation.studies import location_study
+
+    return location_study([layout], episodes=episodes, seed=seed)
+
+
+def location_frame(
+    layouts: Sequence[str], episodes: int, seed: int, store: Path, jobs: int = 1
+) -> pd.DataFrame:
+    """The location study's rows for these layouts, each layout's read back from the store
+    when an earlier run of the same code, episodes and seed wrote it."""
+    folder = Path(store) / "location"
+    frames: dict[str, pd.DataFrame] = {}
+    todo = []
+    for layout in layouts:
+        path = folder / f"{layout}.csv"
+        if path.is_file():
+            frames[layout] = pd.read_csv(path)
+        else:
+            todo.append(layout)
+
+    def keep(layout: str, frame: pd.DataFrame) -> None:
+        """Store one layout's rows atomically and remember them."""
+        buffer = io.StringIO()
+        frame.to_csv(buffer, index=False, lineterminator="\n")
+        folder.mkdir(parents=True, exist_ok=True)
+        write_atomic(folder / f"{layout}.csv", buffer.getvalue())
+        frames[layout] = pd.read_csv(folder / f"{layout}.csv")  # the same dtypes as resumed
+
+    if jobs <= 1 or len(todo) <= 1:
+        for layout in todo:
+            keep(layout, _study_one(layout, episodes, seed))
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {n: pool.submit(_study_one, n, episodes, seed) for n in todo}
+            for layout, future in futures.items():
+                keep(layout, future.result())
+    return pd.concat([frames[n] for n in layouts], ignore_index=True)

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
 import pandas as pd
 
 from atepomdp.report import findings as fnd
@@ -335,7 +336,8 @@ def _location_section(study: pd.DataFrame | None, note: str) -> list[str]:
         "|" + "---|" * len(study.columns),
     ]
     for row in study.itertuples(index=False):
-        lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
+        cells = [("on" if v else "off") if isinstance(v, bool | np.bool_) else _fmt(v) for v in row]
+        lines.append("| " + " | ".join(cells) + " |")
     return lines
 
 

@@ -1,9 +1,11 @@
 """The chapter's figures as PNG: average total time per team, total time against cost c.
 
 Average total time (figures 4.4, 4.6–4.8, 4.10): one bar per team with its σ, the
-layout's average over teams as a red line, as in the dissertation. Collision cost
-(figures 4.11–4.16): per team the re-simulated mean total time at each c (solid,
-markers) and eq. 4.1's line from the c = 1 experiment (dashed, same colour).
+layout's average over the dissertation's teams as a red line, as in the dissertation;
+the full-model teams' bars (issue 6) are hatched and left out of the average. Collision
+cost (figures 4.11–4.16): per team the re-simulated mean total time at each c (solid,
+markers; squares for the full-model teams) and eq. 4.1's line from the c = 1 experiment
+(dashed, same colour).
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from atepomdp.experiment.grid import ORDERS, team_groups
+from atepomdp.experiment.grid import FULL_TEAMS, ORDERS, team_groups
 from atepomdp.experiment.sweep import team_episodes
 from atepomdp.report.tables import group_label
 
@@ -64,10 +66,12 @@ def total_time_figure(results: pd.DataFrame, layout: str, path: Path) -> Path:
     """Bars of each team's mean total time (± σ) per order, with the average as a red line."""
     episodes = team_episodes(results[results["layout"] == layout])
     orders = _orders_present(episodes, layout)
-    fig, axes = plt.subplots(1, len(orders), figsize=(6.5 * len(orders), 4.6), squeeze=False)
+    bars = max(len(team_groups(o)) for o in orders)
+    width = max(6.5, 0.75 * bars + 1.5)
+    fig, axes = plt.subplots(1, len(orders), figsize=(width * len(orders), 4.8), squeeze=False)
     for ax, order in zip(axes[0], orders, strict=True):
         part = episodes[episodes["order"] == order]
-        names, means, sds, colours = [], [], [], []
+        names, means, sds, colours, hatches = [], [], [], [], []
         for team, belief in team_groups(order):
             runs = part[(part["team"] == team) & (part["belief"] == belief)]
             if runs.empty:
@@ -76,8 +80,13 @@ def total_time_figure(results: pd.DataFrame, layout: str, path: Path) -> Path:
             means.append(float(runs["total_time"].mean()))
             sds.append(float(runs["total_time"].std(ddof=0)))
             colours.append(COLOURS[(team, belief)])
+            hatches.append("//" if team in FULL_TEAMS else "")
         xs = range(len(names))
-        ax.bar(xs, means, yerr=sds, color=colours, capsize=4, edgecolor="black", linewidth=0.5)
+        drawn = ax.bar(
+            xs, means, yerr=sds, color=colours, capsize=4, edgecolor="black", linewidth=0.5
+        )
+        for bar, hatch in zip(drawn, hatches, strict=True):
+            bar.set_hatch(hatch)
         for x, m in zip(xs, means, strict=True):
             ax.text(
                 x,
@@ -89,7 +98,8 @@ def total_time_figure(results: pd.DataFrame, layout: str, path: Path) -> Path:
                 fontsize=8,
                 fontweight="bold",
             )
-        average = sum(means) / len(means)
+        theirs = [m for m, h in zip(means, hatches, strict=True) if not h] or means
+        average = sum(theirs) / len(theirs)
         ax.axhline(average, color="red", linewidth=1.5, label=f"average {average:.2f}")
         ax.set_xticks(list(xs), names, rotation=30, ha="right", fontsize=8)
         ax.set_ylabel("average total time (time steps)")
@@ -119,7 +129,7 @@ def cost_figure(curves: pd.DataFrame, lines: pd.DataFrame, layout: str, path: Pa
             ax.plot(
                 sim["collision_cost"],
                 sim["total_time"],
-                "o-",
+                "s-" if team in FULL_TEAMS else "o-",
                 color=colour,
                 markersize=3.5,
                 linewidth=1.4,
