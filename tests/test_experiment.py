@@ -260,3 +260,37 @@ def test_sweep_resimulates_robot_teams_with_the_same_episodes(tmp_path: Path) ->
     np.testing.assert_allclose(merged["total_time_x"], merged["total_time_y"])
     human = curves[curves["team"] == "human"]["total_time"]
     assert human.nunique() == 2  # one value per order: the cost cannot change Human
+
+
+def test_appendix_b_counts_and_twins_by_hand() -> None:
+    """AppendixB's totals and twin pairs on a hand-made table of four intentions."""
+    from atepomdp.experiment.appendix_b import AppendixB, Intention, Outcome
+
+    def row(start: str, task: str, moves: str, agnostic: str) -> Intention:
+        """One intention: the start-agnostic column indicates `agnostic` after 2 waits."""
+        outcomes = {
+            "agnostic": Outcome(agnostic, 2),
+            "per_start": Outcome(task, 1),
+            "located": Outcome(task, 3),
+        }
+        return Intention(start, task, tuple(moves.split()), outcomes)
+
+    table = AppendixB(
+        intentions=[
+            row("H1", "A", "left collect", "A"),
+            row("H1", "B", "right collect", "B"),
+            row("H2", "A", "up left collect", "A"),
+            row("H2", "C", "left collect", "A"),  # H1 -> A's moves: the robot cannot tell
+        ],
+        method="grid",
+        states={c: "1 states" for c in ("agnostic", "per_start", "located")},
+        seconds={c: "0 s" for c in ("agnostic", "per_start", "located")},
+    )
+    assert table.correct("agnostic") == 3 and table.correct("per_start") == 4
+    assert table.mean_waits("agnostic") == 2.0 and table.mean_waits("located") == 3.0
+    twins = table.twins()
+    assert [(a.start, a.task, b.start, b.task) for a, b in twins] == [("H1", "A", "H2", "C")]
+    assert "at most 3/4" in table.explanation()
+    lines = table.markdown()
+    assert lines[-3].startswith("| **correct** |") and "**3/4**" in lines[-3]
+    assert sum(line.startswith("| H") for line in lines) == 4
