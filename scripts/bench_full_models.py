@@ -4,10 +4,11 @@ against the per-perspective models, on every layout (D variant unless --variant 
 Per layout, four model sets: the per-perspective models (sizes summed, largest |Z|), the
 same with location observations, the full model, and the full model with location
 observations. For each: states, observations, non-zeros of T, O and R, the .POMDP file's
-bytes, the grid (search) method seeded with the run-time beliefs (b_full and every
-b_partial(k), for every set of remaining tasks; for the full model over the perspectives
-the person can then stand in), and exact incprune within a time limit ("did not finish in
-N s" otherwise). Times of a per-perspective set are summed. Prints a Markdown table.
+bytes, the grid (search) method seeded with the run-time beliefs `reproduce` uses (the
+simulation's `runtime_beliefs` / `full_runtime_beliefs`: b_full and every b_partial(k)
+for every set of remaining tasks and, for the full model, every set of perspectives the
+person can stand in), and exact incprune within a time limit ("did not finish in N s"
+otherwise). Times of a per-perspective set are summed. Prints a Markdown table.
 
     .venv/bin/python scripts/bench_full_models.py [--time-limit 10] [--grid-time-limit 120]
         [--layout sample ...] [--no-exact]
@@ -16,8 +17,6 @@ N s" otherwise). Times of a per-perspective set are summed. Prints a Markdown ta
 from __future__ import annotations
 
 import argparse
-import contextlib
-import itertools
 import sys
 import time
 from dataclasses import dataclass
@@ -25,10 +24,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from atepomdp import layouts
-from atepomdp.ate import AteError, AteModel, FullAteModel, build_ate_model, build_full_ate_model
+from atepomdp.ate import AteModel, FullAteModel, build_ate_model, build_full_ate_model
 from atepomdp.behaviours import Behaviours, learn_behaviours
-from atepomdp.belief import BeliefError, b_full, b_partial
 from atepomdp.errors import AtepomdpError
+from atepomdp.experiment.solving import start_beliefs
 from atepomdp.pomdpfile import format_pomdp
 from atepomdp.solver.pomdpsolve import PomdpSolve, SolverError
 
@@ -45,28 +44,10 @@ COLUMNS = (
 )
 
 
-def subsets(tasks: list[str] | tuple[str, ...]) -> list[tuple[str, ...]]:
-    """Every non-empty set of remaining tasks."""
-    return [c for r in range(1, len(tasks) + 1) for c in itertools.combinations(tasks, r)]
-
-
 def seeds(model: AteModel | FullAteModel) -> np.ndarray:
-    """The run-time beliefs of a D model: b_full and b_partial(k) per set of remaining tasks."""
-    rows = []
-    for group in subsets(model.tasks):
-        longest = max(len(t) for t in model.trajectories if t.task in group)
-        if isinstance(model, FullAteModel):
-            with contextlib.suppress(AteError):
-                rows.append(model.b_full(group))
-            for k in range(longest + 1):
-                with contextlib.suppress(AteError):
-                    rows.append(model.b_partial(k, group))
-        else:
-            rows.append(b_full(model, group))
-            for k in range(longest + 1):
-                with contextlib.suppress(BeliefError):
-                    rows.append(b_partial(model, k, group))
-    return np.unique(np.vstack(rows), axis=0)
+    """The run-time beliefs `reproduce` seeds the grid with (the simulation's own:
+    `runtime_beliefs`, `full_runtime_beliefs`), so the times are the reproduction's."""
+    return start_beliefs(model)
 
 
 @dataclass(frozen=True)
@@ -93,7 +74,7 @@ def timed(model: AteModel | FullAteModel, method: str, limit: float, beliefs=Non
     limit, a kill at it, or the solver's own failure such as memory; printed to stderr)."""
     options: dict = {"horizon": model.horizon, "time_limit": limit}
     if beliefs is not None:
-        options.update(fg_type="search", fg_beliefs=beliefs)
+        options.update(fg_beliefs=beliefs, fg_points=max(10000, 50 * len(beliefs)))
     started = time.perf_counter()
     try:
         solution = PomdpSolve(method, **options).solve(model.pomdp)
