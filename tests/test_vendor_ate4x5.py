@@ -133,6 +133,45 @@ def test_time_limit_writes_last_finished_epoch(solver_binary: Path, tmp_path: Pa
     assert_same_values(written, read_alpha(tmp_path / "h.alpha"), f"epoch {last}")
 
 
+def test_time_limit_abandons_a_long_epoch(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """The clock is checked inside an epoch: on 4x3.95, epoch 9 takes a second and epoch 10
+    many (5088 vectors), so a 1 s limit falls inside one of them; the run abandons it,
+    says so, and writes the set of the last finished epoch (the sanitizer build checks the
+    abandoned epoch's memory is freed cleanly)."""
+    pomdp = _reference() / "problems" / "4x3.95.POMDP"
+    argv = [str(solver_binary_asan), "-pomdp", str(pomdp), "-o", str(tmp_path / "t")]
+    proc, _ = run_solver([*argv, "-time_limit", "1", "-save_all", "true"], tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    epochs = re.findall(r"Epoch: (\d+)\.\.\.(\d+) vectors", proc.stdout)
+    last, size = (int(v) for v in epochs[-1])
+    assert f"reached inside epoch {last + 1}, abandoned" in proc.stdout, proc.stdout
+    assert f"last finished epoch, {last}." in proc.stdout
+    assert not (tmp_path / f"t.alpha{last + 1}").exists()
+    written = read_alpha(tmp_path / "t.alpha")
+    assert len(written.vectors) == size
+    assert_same_values(written, read_alpha(tmp_path / f"t.alpha{last}"), f"epoch {last}")
+
+
+def test_memory_limit_is_named(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """A set over the memory budget stops the run with exit 1 and a message naming the
+    limit, the set's size and the alternatives, not a crash."""
+    import os
+    import subprocess
+
+    pomdp = _reference() / "problems" / "4x3.95.POMDP"
+    argv = [str(solver_binary_asan), "-pomdp", str(pomdp), "-o", str(tmp_path / "m")]
+    env = {**os.environ, "ATEPOMDP_SOLVE_MEMORY_MB": "0.05"}  # 52 KB: about 200 vectors
+    proc = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 1, proc.stderr
+    match = re.search(r"epoch (\d+) failed: (.*) would hold (\d+) vectors of 11 states", proc.stderr)
+    assert match, proc.stderr
+    assert int(match.group(3)) * 11 * 16 > 0.05 * 2**20
+    for needed in ("memory limit of 0.05 MB", "ATEPOMDP_SOLVE_MEMORY_MB", "-time_limit", "-method grid"):
+        assert needed in proc.stderr
+    assert f"-horizon {int(match.group(1)) - 1}" in proc.stderr
+    assert "Sanitizer" not in proc.stderr and not (tmp_path / "m.alpha").exists()
+
+
 def test_grid_is_exact_at_seeded_beliefs(
     solver_binary: Path, h3_run: Path, ate_model: TabularPOMDP, tmp_path: Path
 ) -> None:
