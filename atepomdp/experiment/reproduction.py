@@ -29,6 +29,10 @@ from atepomdp.experiment.sweep import sweep_grid
 from atepomdp.solver.files import write_atomic
 
 STUDY_LAYOUTS: tuple[str, ...] = ("two-starts",)  # studied besides the plan's layouts
+# the location study's full-model robot only where its full model has at most this many
+# states: 7x7's (281 states, |Z| 6 -> 71 with locations) grid solve alone ran past 5
+# minutes on this machine, twice the cold run's whole solving stage
+STUDY_FULL_MAX_STATES = 200
 
 Progress = Callable[[str, int], Callable[[Configuration, bool], None]]
 """progress(stage, total) -> on_done(config, cached), called once per stage."""
@@ -140,16 +144,39 @@ def run_reproduction(
         began = time.perf_counter()
         layouts = (*plan.layouts, *(n for n in STUDY_LAYOUTS if n not in plan.layouts))
         location = location_frame(layouts, plan.episodes, plan.seed, store, plan.jobs)
-        note = ""
+        left_out = [n for n in layouts if len(study_configurations(n)) < 3]
+        note = (
+            f"The full-model robot (ate-d-full) is left out of the study on {', '.join(left_out)}: "
+            f"its full model has more than {STUDY_FULL_MAX_STATES} states, and the grid solve "
+            "of 7x7's with location observations (281 states, |Z| 6 → 71) alone ran past "
+            "5 minutes on this machine, which the cold run's 10-minute target cannot hold."
+            if left_out
+            else ""
+        )
         seconds["location study"] = time.perf_counter() - began
     return Reproduction(results, sweep_results, solved, seconds, appendix, location, note)
+
+
+def study_configurations(layout: str) -> list[tuple[str, str]]:
+    """The location study's (team, belief) pairs on one layout: all of the study's own,
+    less the full-model robot where its model is larger than `STUDY_FULL_MAX_STATES`."""
+    from atepomdp import layouts
+    from atepomdp.ate import build_full_ate_model
+    from atepomdp.behaviours import learn_behaviours
+    from atepomdp.simulation.studies import LOCATION_CONFIGURATIONS
+
+    full = build_full_ate_model(learn_behaviours(layouts.load(layout)), "D")
+    if full.pomdp.n_states <= STUDY_FULL_MAX_STATES:
+        return list(LOCATION_CONFIGURATIONS)
+    return [(t, b) for t, b in LOCATION_CONFIGURATIONS if not t.endswith("-full")]
 
 
 def _study_one(layout: str, episodes: int, seed: int) -> pd.DataFrame:
     """The location study of one layout (a worker's task)."""
     from atepomdp.simulation.studies import location_study
 
-    return location_study([layout], episodes=episodes, seed=seed)
+    chosen = study_configurations(layout)
+    return location_study([layout], episodes=episodes, seed=seed, configurations=chosen)
 
 
 def location_frame(

@@ -338,6 +338,8 @@ def _location_section(study: pd.DataFrame | None, note: str) -> list[str]:
     for row in study.itertuples(index=False):
         cells = [("on" if v else "off") if isinstance(v, bool | np.bool_) else _fmt(v) for v in row]
         lines.append("| " + " | ".join(cells) + " |")
+    if note:
+        lines += ["", note]
     return lines
 
 
