@@ -1,9 +1,12 @@
 """Benchmark the vendored pomdp-solve on the classic problems and ate4x5 to convergence.
 
-Prints one row per run: problem, method, horizon, vectors, wall seconds (median of 3),
-CPU seconds (median of 3), and the original pomdp-solve 5.5.2's wall time as
-shared/reference/TIMINGS.md records it. Usage:
-    python scripts/bench_vendor.py [--repeat 3] [--binary PATH]
+Prints one row per run: problem, method, horizon, vectors, wall seconds, user CPU seconds
+and user + system CPU seconds (medians of --repeat runs; on a shared machine compare user
+CPU), and the original pomdp-solve 5.5.2's wall time as shared/reference/TIMINGS.md
+records it. `--ate DIR` adds every .POMDP in DIR (e.g. built by `atepomdp build LAYOUT
+--variant D --out DIR`), solved by incprune to the horizon its header states, with
+`-time_limit --time-limit` (a row marked "time limit" did not finish). Usage:
+    python scripts/bench_vendor.py [--repeat 5] [--binary PATH] [--ate DIR ...] [--no-classic]
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ class Case:
     method: str
     horizon: int | None
     original: str
+    path: Path | None = None  # a model outside shared/reference/problems
+    time_limit: float | None = None
 
 
 CASES = [
@@ -61,12 +66,25 @@ def shared_dir() -> Path:
     return Path(override) if override else REPO.parent / "shared"
 
 
-def run_once(binary: Path, case: Case, folder: Path) -> tuple[float, float, int, int]:
-    """Solve once; returns wall seconds, CPU seconds, vectors and epochs."""
-    pomdp = shared_dir() / "reference" / "problems" / f"{case.problem}.POMDP"
+def ate_cases(folder: Path, time_limit: float) -> list[Case]:
+    """One incprune case per .POMDP in folder, to the horizon its header comment states."""
+    cases = []
+    for path in sorted(folder.glob("*.POMDP")):
+        match = re.search(r"horizon: (\d+)", path.read_text(encoding="utf-8")[:4000])
+        horizon = int(match.group(1)) if match else None
+        cases.append(Case(path.stem, "incprune", horizon, "-", path, time_limit))
+    return cases
+
+
+def run_once(binary: Path, case: Case, folder: Path) -> tuple[float, float, float, int, int, bool]:
+    """Solve once; returns wall, user CPU and total CPU seconds, vectors, epochs and
+    whether the time limit stopped it."""
+    pomdp = case.path or shared_dir() / "reference" / "problems" / f"{case.problem}.POMDP"
     argv = [str(binary), "-pomdp", str(pomdp), "-o", str(folder / "bench"), "-method", case.method]
     if case.horizon is not None:
         argv += ["-horizon", str(case.horizon)]
+    if case.time_limit is not None:
+        argv += ["-time_limit", str(case.time_limit)]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     proc = subprocess.run(argv, capture_output=True, text=True, check=False)
@@ -74,32 +92,40 @@ def run_once(binary: Path, case: Case, folder: Path) -> tuple[float, float, int,
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(argv)} failed ({proc.returncode}): {proc.stderr.strip()}")
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    user = after.ru_utime - before.ru_utime
+    cpu = user + (after.ru_stime - before.ru_stime)
     epochs = re.findall(r"Epoch: (\d+)\.\.\.(\d+) vectors", proc.stdout)
     last_epoch, vectors = (int(v) for v in epochs[-1]) if epochs else (0, 0)
-    return wall, cpu, vectors, last_epoch
+    return wall, user, cpu, vectors, last_epoch, "Time limit" in proc.stdout
 
 
 def main() -> int:
     """Run every case `--repeat` times and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--binary", type=Path, default=BINARY)
+    parser.add_argument("--ate", type=Path, action="append", default=[], metavar="DIR")
+    parser.add_argument("--time-limit", type=float, default=30.0, help="seconds per --ate solve")
+    parser.add_argument("--no-classic", action="store_true", help="only the --ate models")
     args = parser.parse_args()
+    cases = [] if args.no_classic else list(CASES)
+    for folder in args.ate:
+        cases += ate_cases(folder, args.time_limit)
     if not args.binary.is_file():
         print(f"solver not built at {args.binary}; run `make setup`", file=sys.stderr)
         return 1
-    header = ("problem", "method", "horizon", "epochs", "vectors", "wall s", "cpu s", "original")
+    header = ("problem", "method", "horizon", "epochs", "vectors", "wall s", "user s", "cpu s")
+    header += ("original",)
     rows = [header]
     with tempfile.TemporaryDirectory() as tmp:
-        for case in CASES:
+        for case in cases:
             runs = [run_once(args.binary, case, Path(tmp)) for _ in range(args.repeat)]
-            wall = statistics.median(r[0] for r in runs)
-            cpu = statistics.median(r[1] for r in runs)
+            wall, user, cpu = (statistics.median(r[k] for r in runs) for k in range(3))
             horizon = str(case.horizon) if case.horizon is not None else "-"
+            note = "time limit" if any(r[5] for r in runs) else case.original
             rows.append(
-                (case.problem, case.method, horizon, str(runs[0][3]), str(runs[0][2]),
-                 f"{wall:.2f}", f"{cpu:.2f}", case.original)
+                (case.problem, case.method, horizon, str(runs[0][4]), str(runs[0][3]),
+                 f"{wall:.2f}", f"{user:.2f}", f"{cpu:.2f}", note)
             )  # fmt: skip
             print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
     widths = [max(len(row[i]) for row in rows) for i in range(len(header))]
