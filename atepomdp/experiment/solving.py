@@ -61,6 +61,9 @@ BANKS = {"ate-d": "D", "ate-s": "S", "ate-d-full": "D-full", "ate-s-full": "S-fu
 """The policy bank (`policies(variant)` of the simulation) each ATE team thinks with."""
 
 
+FULL = "full"  # the perspective column of a full model
+
+
 @dataclass(frozen=True)
 class ModelSpec:
     """Which ATE-POMDP: layout, variant D/S, perspective, and (S only) its tasks.
@@ -83,9 +86,6 @@ class ModelSpec:
         """A file name stem: `sample-D-H`, `7x7-S-A-BCD`, `7x7-D-full`, `7x7-S-full-ABC`."""
         tail = f"-{''.join(self.tasks)}" if self.tasks else ""
         return f"{self.layout}-{self.variant}-{self.perspective}{tail}"
-
-
-FULL = "full"  # the perspective column of a full model
 
 
 def spec_of(model: AnyModel) -> ModelSpec:

@@ -138,10 +138,17 @@ def _solver_section(solver: pd.DataFrame) -> list[str]:
             f"{methods.get('grid', 0)} | {part['vectors'].max()} | {part['seconds'].sum():.1f} "
             f"| {_fmt(float(check.abs().max())) if len(check) else ''} |"
         )
+    full_s = (solver["perspective"] == "full") & (solver["variant"] == "S")
     shown = solver[
-        (solver["variant"] == "D") | solver["check"].notna() | (solver["method"] == "grid")
+        ((solver["variant"] == "D") | solver["check"].notna() | (solver["method"] == "grid"))
+        & ~full_s
     ]
-    lines += ["", "D models, and S models checked or solved by the grid method:", ""]
+    lines += [
+        "",
+        "D models, and S models checked or solved by the grid method (the full S models, "
+        "one per remaining-task set, are summed up in the full-model section):",
+        "",
+    ]
     columns = list(solver.columns)
     lines.append("| " + " | ".join(columns) + " |")
     lines.append("|" + "---|" * len(columns))
