@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
+from atepomdp.experiment.solving import FULL_EXACT_BUDGET_SECONDS, FULL_EXACT_MAX_STATES
 from atepomdp.report import findings as fnd
 from atepomdp.report.comparison import dissertation_table, side_by_side_markdown
 from atepomdp.report.tables import group_label, results_table
@@ -278,9 +279,14 @@ def _model_sizes(solver: pd.DataFrame) -> list[str]:
         "per-perspective models (D: one per perspective; S: one per perspective and "
         "remaining-task set) against the full models (D: one; S: one per remaining-task "
         "set). States and observations of the largest model; seconds summed over the "
-        "models (the grid solve plus any exact attempt). Exact incprune was tried on the "
-        "full models within a smaller budget: `exact` counts the full models it finished "
-        "on and names the largest one's outcome.",
+        "models (the grid solve plus any exact attempt). Exact incprune is tried on the "
+        f"full models of at most {FULL_EXACT_MAX_STATES} states (the one-task S models) "
+        f"within a {FULL_EXACT_BUDGET_SECONDS:g} s budget; "
+        "larger full models are solved by the grid directly, since on them an exact "
+        "epoch begun before the limit runs on to the solver's deadline (tens of seconds "
+        "each) and would push the cold run past its 10 minutes "
+        "(`scripts/bench_full_models.py` measures their exact solves). The last column "
+        "counts the full models exact incprune finished on, and the largest one's outcome.",
         "",
         "| layout | variant | models | states (largest) | observations | seconds (sum) "
         "| full models | full states (largest) | full observations | full seconds (sum) "
