@@ -1,11 +1,11 @@
 """The one place the experiment calls the HRC simulation (`atepomdp.simulation.simulate`).
 
 A thin adapter: it maps a `Configuration` to the simulation's arguments, and hands the
-simulation a policy bank (`atepomdp.simulation.policies.AtePolicies`, the simulation's
-own; `FullAtePolicies` for the full-model teams' `D-full` / `S-full`) whose solve
-function is the preparation stage's `Solver`, so every policy comes out of the solution
-cache. Banks are kept per process and layout: a worker loads each policy once however
-many configurations it runs.
+simulation the policy bank it names (`atepomdp.simulation.policies.bank_for`: an
+`AtePolicies` for `D` / `S`, a `FullAtePolicies` for the full-model teams' `D-full` /
+`S-full`) whose solve function is the preparation stage's `Solver`, so every policy comes
+out of the solution cache. Banks are kept per process and layout: a worker loads each
+policy once however many configurations it runs.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import pandas as pd
 
 from atepomdp.experiment.grid import Configuration
-from atepomdp.experiment.solving import FULL_VARIANTS, Solver
+from atepomdp.experiment.solving import Solver
 
 _BANKS: dict[tuple[str, str, str], object] = {}
 
@@ -31,17 +31,12 @@ class Simulation:
         `S-full`), made on first use."""
         from atepomdp import layouts
         from atepomdp.behaviours import learn_behaviours
-        from atepomdp.simulation.policies import AtePolicies, FullAtePolicies
+        from atepomdp.simulation.policies import bank_for
 
         key = (layout, variant, self.solver.fingerprint)
         if key not in _BANKS:
             behaviours = learn_behaviours(layouts.load(layout))
-            if variant in FULL_VARIANTS:
-                _BANKS[key] = FullAtePolicies(
-                    behaviours, FULL_VARIANTS[variant], solve=self.solver.solve
-                )
-            else:
-                _BANKS[key] = AtePolicies(behaviours, variant, solve=self.solver.solve)
+            _BANKS[key] = bank_for(behaviours, variant, solve=self.solver.solve)
         return _BANKS[key]
 
     def __call__(self, config: Configuration, episodes: int, seed: int) -> pd.DataFrame:

@@ -55,7 +55,6 @@ SOLVER_COLUMNS: tuple[str, ...] = (
     "exact",
     "check",
 )
-FULL_VARIANTS = {"D-full": "D", "S-full": "S"}  # the full teams' bank names
 AnyModel = AteModel | FullAteModel
 BANKS = {"ate-d": "D", "ate-s": "S", "ate-d-full": "D-full", "ate-s-full": "S-full"}
 """The policy bank (`policies(variant)` of the simulation) each ATE team thinks with."""
