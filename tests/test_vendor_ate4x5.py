@@ -3,11 +3,14 @@ original is wrong: the exact parsimonious sets have 5, 84 and 1284 vectors at ho
 1-3 (shared/reference/TIMINGS.md), horizons 1 and 2 equal an independent exact solver's
 value functions (reference/out/ate4x5-exact; its horizon-2 file is for gamma = 0.99, see
 below), and horizons 2 and 3 equal a brute-force expectimax written here. Also
--time_limit (on 4x3.95) and the grid seeded by -fg_beliefs."""
+-time_limit (on 4x3.95, between and inside epochs), the memory budget's message and the
+grid seeded by -fg_beliefs."""
 
 from __future__ import annotations
 
+import os
 import re
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -155,19 +158,17 @@ def test_time_limit_abandons_a_long_epoch(solver_binary_asan: Path, tmp_path: Pa
 def test_memory_limit_is_named(solver_binary_asan: Path, tmp_path: Path) -> None:
     """A set over the memory budget stops the run with exit 1 and a message naming the
     limit, the set's size and the alternatives, not a crash."""
-    import os
-    import subprocess
-
     pomdp = _reference() / "problems" / "4x3.95.POMDP"
     argv = [str(solver_binary_asan), "-pomdp", str(pomdp), "-o", str(tmp_path / "m")]
     env = {**os.environ, "ATEPOMDP_SOLVE_MEMORY_MB": "0.05"}  # 52 KB: about 200 vectors
     proc = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, env=env, timeout=600)
     assert proc.returncode == 1, proc.stderr
-    match = re.search(r"epoch (\d+) failed: (.*) would hold (\d+) vectors of 11 states", proc.stderr)
+    match = re.search(r"epoch (\d+) failed: .* would hold (\d+) vectors of 11 states", proc.stderr)
     assert match, proc.stderr
-    assert int(match.group(3)) * 11 * 16 > 0.05 * 2**20
-    for needed in ("memory limit of 0.05 MB", "ATEPOMDP_SOLVE_MEMORY_MB", "-time_limit", "-method grid"):
-        assert needed in proc.stderr
+    assert int(match.group(2)) * 11 * 16 > 0.05 * 2**20  # the set really is over the limit
+    needed = ["memory limit of 0.05 MB", "ATEPOMDP_SOLVE_MEMORY_MB", "-time_limit", "-method grid"]
+    for text in needed:
+        assert text in proc.stderr
     assert f"-horizon {int(match.group(1)) - 1}" in proc.stderr
     assert "Sanitizer" not in proc.stderr and not (tmp_path / "m.alpha").exists()
 
