@@ -21,3 +21,22 @@ def _load_layout(ctx: click.Context, param: click.Parameter, value: str):
 
 layout_argument = click.argument("layout", callback=_load_layout, metavar="LAYOUT")
 """The LAYOUT argument: the command receives the loaded `Layout`."""
+
+ate_method_option = click.option(
+    "--method",
+    type=click.Choice(["auto", "incprune", "grid"]),
+    default="auto",
+    show_default=True,
+    help="ATE models: incprune (exact), grid (exact at the run-time beliefs, fast), "
+    "auto (incprune up to 25 states, else grid).",
+)
+"""How the robots' ATE models are solved (`simulation.policies.METHODS`)."""
+
+pomdp_solve_option = click.option(
+    "--pomdp-solve",
+    "binary",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
+)
+"""Another pomdp-solve binary; the command receives it as ``binary``."""

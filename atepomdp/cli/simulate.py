@@ -16,6 +16,7 @@ from pathlib import Path
 
 import click
 
+from atepomdp.cli.options import ate_method_option, pomdp_solve_option
 from atepomdp.simulation import ATE_TEAMS, BELIEFS, ORDERS, TEAMS, format_summary, simulate, summary
 from atepomdp.simulation.world import SimulationError
 from atepomdp.solver.files import write_atomic
@@ -78,21 +79,8 @@ LABELS = {
     help="Write one row per episode and teammate to this file.",
 )
 @click.option("--trace", is_flag=True, help="Print the first episode step by step.")
-@click.option(
-    "--method",
-    type=click.Choice(["auto", "incprune", "grid"]),
-    default="auto",
-    show_default=True,
-    help="ATE models: incprune (exact), grid (exact at the run-time beliefs, fast), "
-    "auto (incprune up to 25 states, else grid).",
-)
-@click.option(
-    "--pomdp-solve",
-    "binary",
-    type=click.Path(dir_okay=False),
-    default=None,
-    help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
-)
+@ate_method_option
+@pomdp_solve_option
 @click.option(
     "--location-observations",
     is_flag=True,

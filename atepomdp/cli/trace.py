@@ -18,7 +18,7 @@ import click
 import numpy as np
 
 from atepomdp.belief import b_full, b_partial, support
-from atepomdp.cli.options import layout_argument
+from atepomdp.cli.options import ate_method_option, layout_argument, pomdp_solve_option
 from atepomdp.stepthrough import Step, stepthrough
 
 
@@ -67,21 +67,8 @@ class _WaitUntilDone:
     default=None,
     help="Draw the beliefs, one panel per step.",
 )
-@click.option(
-    "--method",
-    type=click.Choice(["auto", "incprune", "grid"]),
-    default="auto",
-    show_default=True,
-    help="ATE models: incprune (exact), grid (exact at the run-time beliefs, fast), "
-    "auto (incprune up to 25 states, else grid).",
-)
-@click.option(
-    "--pomdp-solve",
-    "binary",
-    type=click.Path(dir_okay=False),
-    default=None,
-    help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
-)
+@ate_method_option
+@pomdp_solve_option
 @click.option(
     "--location-observations",
     is_flag=True,
