@@ -74,6 +74,7 @@ def test_usage_errors_exit_2_with_the_reason(args, message):
 def test_unknown_layout_is_a_message_not_a_traceback(capsys):
     with pytest.raises(SystemExit) as stop:
         main(["simulate", "no-such-layout"])
-    assert stop.value.code == 1
+    assert stop.value.code == 2  # a usage error, as in every command taking LAYOUT
     err = capsys.readouterr().err
-    assert "unknown layout 'no-such-layout'" in err and "Traceback" not in err
+    assert "'no-such-layout' is neither a layout file nor a shipped layout" in err
+    assert "sample" in err and "Traceback" not in err

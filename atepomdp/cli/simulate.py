@@ -16,7 +16,7 @@ from pathlib import Path
 
 import click
 
-from atepomdp.cli.options import ate_method_option, pomdp_solve_option
+from atepomdp.cli.options import ate_method_option, layout_argument, pomdp_solve_option
 from atepomdp.simulation import ATE_TEAMS, BELIEFS, ORDERS, TEAMS, format_summary, simulate, summary
 from atepomdp.simulation.world import SimulationError
 from atepomdp.solver.files import write_atomic
@@ -34,7 +34,7 @@ LABELS = {
 
 
 @click.command("simulate")
-@click.argument("layout")
+@layout_argument
 @click.option(
     "--team",
     type=click.Choice(TEAMS),
@@ -87,7 +87,7 @@ LABELS = {
     help="ATE teams: observe the person's (move, cell after the move), e.g. left_r2c1.",
 )
 def command(
-    layout: str,
+    layout,
     team: str,
     belief: str | None,
     order: str,
@@ -113,15 +113,13 @@ def command(
             f"--team {team} runs with --order random only: ATE-POMDP (S) selects tasks by its "
             "own preference and cannot uphold an arranged order (dissertation §4.1.2)"
         )
-    from atepomdp import layouts
     from atepomdp.behaviours import learn_behaviours
 
-    chosen = layouts.load(layout)
-    behaviours = learn_behaviours(chosen)
+    behaviours = learn_behaviours(layout)
     lines: list[str] | None = [] if trace else None
     try:
         frame = simulate(
-            chosen,
+            layout,
             team=team,
             belief=belief,
             order=order,
@@ -146,7 +144,7 @@ def command(
     if location_observations:
         label += ", location observations"
     title = (
-        f"{chosen.name}, {order} order, {label}: {episodes} episodes, seed {seed}, "
+        f"{layout.name}, {order} order, {label}: {episodes} episodes, seed {seed}, "
         f"collision cost {collision_cost}"
     )
     click.echo(format_summary(summary(frame), title))
