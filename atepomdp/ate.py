@@ -149,13 +149,7 @@ class AteModel:
             "variant": self.variant,
             "tasks": self.tasks,
             "trajectories": [
-                {
-                    "index": i,
-                    "task": t.task,
-                    "moves": t.labels,
-                    "cells": [list(c) for c in t.cells],
-                    "explicit": bool(getattr(t, "explicit", False)),
-                }
+                {"index": i, **_trajectory_entry(t)}
                 for i, t in enumerate(self.trajectories, start=1)
             ],
             "states": states,
@@ -403,10 +397,7 @@ class FullAteModel:
                     "index": i,
                     "name": f"t{t.perspective}_{t.task}",
                     "perspective": t.perspective,
-                    "task": t.task,
-                    "moves": t.labels,
-                    "cells": [list(c) for c in t.cells],
-                    "explicit": bool(getattr(t, "explicit", False)),
+                    **_trajectory_entry(t),
                 }
                 for i, t in enumerate(self.trajectories, start=1)
             ],
@@ -706,3 +697,13 @@ def _reward_lines(
         "terminal 0",
         f"preference (rank 0 first): {' '.join(preference)}",
     ]
+
+
+def _trajectory_entry(t: Trajectory) -> dict:
+    """A trajectory as both manifests list it: task, moves, cells, whether stated explicitly."""
+    return {
+        "task": t.task,
+        "moves": t.labels,
+        "cells": [list(c) for c in t.cells],
+        "explicit": bool(getattr(t, "explicit", False)),
+    }
