@@ -16,15 +16,17 @@ and task for the whole episode; S one per remaining-task set (its ``assist_X`` r
 cannot tell a completed object from a free one, so the set must be the model's). Their
 grid seeds (`full_runtime_beliefs`) are every belief the full robots can start from.
 
-Both banks take ``location_observations`` (their models then observe (move, cell)); the
-grid seeds mean the same, and the cache keys on the file, which differs.
+Both banks (`PolicyBank`: one memo of built and solved models) take
+``location_observations`` (their models then observe (move, cell)); the grid seeds mean
+the same, and the cache keys on the file, which differs.
 """
 
 from __future__ import annotations
 
 import contextlib
 import itertools
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Hashable, Iterable
+from typing import TypeVar
 
 import numpy as np
 
@@ -44,9 +46,30 @@ from atepomdp.solver.pomdpsolve import PomdpSolve, Solution
 Solve = Callable[[AteModel | FullAteModel], AlphaVectorPolicy]
 #: called with each model and its `Solution` (a study's sizes and solve times)
 Record = Callable[[AteModel | FullAteModel, Solution], None]
+#: a bank's model type (`_memo` returns what its builder builds)
+M = TypeVar("M", AteModel, FullAteModel)
 METHODS = ("auto", "incprune", "grid")
 #: ``auto`` solves models up to this many states exactly (all of Sample's), larger by grid
 AUTO_MAX_STATES = 25
+
+
+def _run(
+    solver: PomdpSolve, model: AteModel | FullAteModel, record: Record | None
+) -> AlphaVectorPolicy:
+    """Solve ``model`` with ``solver`` (or fetch it from the cache), show ``record`` the
+    solution, and return its policy."""
+    solution = solver.solve(model.pomdp)
+    if record is not None:
+        record(model, solution)
+    return solution.policy
+
+
+def _distinct(beliefs: Iterable[np.ndarray]) -> np.ndarray:
+    """The beliefs, each once (equal to 12 decimals) in first-seen order, a row each."""
+    rows: dict[bytes, np.ndarray] = {}
+    for b in beliefs:
+        rows.setdefault(np.round(b, 12).tobytes(), b)
+    return np.array(list(rows.values()))
 
 
 def incprune(
@@ -58,12 +81,15 @@ def incprune(
     def solve(model: AteModel | FullAteModel) -> AlphaVectorPolicy:
         """Run (or fetch from the cache) one exact solve."""
         solver = PomdpSolve(method="incprune", horizon=model.horizon, binary=binary, cache=cache)
-        solution = solver.solve(model.pomdp)
-        if record is not None:
-            record(model, solution)
-        return solution.policy
+        return _run(solver, model, record)
 
     return solve
+
+
+def _subsets(items: Iterable[str]) -> list[tuple[str, ...]]:
+    """Every non-empty subset of ``items`` (in their order)."""
+    items = list(items)
+    return [c for r in range(1, len(items) + 1) for c in itertools.combinations(items, r)]
 
 
 def runtime_beliefs(model: AteModel, kinds: Iterable[str] = ("partial", "full")) -> np.ndarray:
@@ -75,30 +101,17 @@ def runtime_beliefs(model: AteModel, kinds: Iterable[str] = ("partial", "full"))
     this set under belief updates itself, so its backups are exact at every belief the
     simulation meets.
     """
-    tasks = model.tasks
-    if model.variant == "D":
-        subsets = [c for r in range(1, len(tasks) + 1) for c in itertools.combinations(tasks, r)]
-    else:
-        subsets = [tuple(tasks)]
+    subsets = _subsets(model.tasks) if model.variant == "D" else [tuple(model.tasks)]
     longest = max(len(t) for t in model.trajectories)
-    rows: dict[bytes, np.ndarray] = {}
+    found = []
     for subset in subsets:
-        candidates = []
         if "partial" in kinds:
             for k in range(longest + 1):
                 with contextlib.suppress(BeliefError):
-                    candidates.append(b_partial(model, k, subset))
+                    found.append(b_partial(model, k, subset))
         if "full" in kinds:
-            candidates.append(b_full(model, subset))
-        for b in candidates:
-            rows.setdefault(np.round(b, 12).tobytes(), b)
-    return np.array(list(rows.values()))
-
-
-def _subsets(items: Iterable[str]) -> list[tuple[str, ...]]:
-    """Every non-empty subset of ``items`` (in their order)."""
-    items = list(items)
-    return [c for r in range(1, len(items) + 1) for c in itertools.combinations(items, r)]
+            found.append(b_full(model, subset))
+    return _distinct(found)
 
 
 def on_the_way(
@@ -139,17 +152,14 @@ def full_runtime_beliefs(model: FullAteModel) -> np.ndarray:
         wheres += [u for u in _subsets(tasks) if len(u) > 1]
     wheres.append(tuple(model.perspectives))
     longest = max(len(t) for t in model.trajectories)
-    rows: dict[bytes, np.ndarray] = {}
+    found = []
     for subset in subsets:
         for where in wheres:
-            candidates = []
             for k in range(longest + 1):
                 with contextlib.suppress(AteError):
-                    candidates.append(model.b_partial(k, subset, where))
+                    found.append(model.b_partial(k, subset, where))
             with contextlib.suppress(AteError):
-                candidates.append(model.b_full(subset, where))
-            for b in candidates:
-                rows.setdefault(np.round(b, 12).tobytes(), b)
+                found.append(model.b_full(subset, where))
     if model.variant == "S":  # S still watching the person on the way it inferred
         known = {(t.perspective, t.task) for t in model.trajectories}
         for p in model.perspectives:
@@ -157,9 +167,8 @@ def full_runtime_beliefs(model: FullAteModel) -> np.ndarray:
                 way = [(p, x) for x in u if (p, x) in known]
                 for k in [*range(longest + 1), None]:
                     with contextlib.suppress(AteError):
-                        b = on_the_way(model, way, k)
-                        rows.setdefault(np.round(b, 12).tobytes(), b)
-    return np.array(list(rows.values()))
+                        found.append(on_the_way(model, way, k))
+    return _distinct(found)
 
 
 def grid(cache: object = True, binary: str | None = None, record: Record | None = None) -> Solve:
@@ -180,10 +189,7 @@ def grid(cache: object = True, binary: str | None = None, record: Record | None 
             fg_beliefs=beliefs,
             fg_points=max(10000, 50 * len(beliefs)),
         )
-        solution = solver.solve(model.pomdp)
-        if record is not None:
-            record(model, solution)
-        return solution.policy
+        return _run(solver, model, record)
 
     return solve
 
@@ -207,8 +213,15 @@ def solver_for(
     raise ValueError(f"unknown method {method!r} (methods: {', '.join(METHODS)})")
 
 
-class AtePolicies:
-    """A bank of solved ATE-POMDPs of one layout and variant: ``get(perspective, tasks)``.
+def _task_key(variant: str, tasks: Iterable[str] | None) -> tuple[str, ...] | None:
+    """How a bank keys a model's tasks: None (every task) for D or when none are given,
+    else S's remaining set, sorted and each once."""
+    return None if variant == "D" or tasks is None else tuple(sorted(set(tasks)))
+
+
+class PolicyBank:
+    """What both banks share: the layout's behaviours, the variant, the model options and
+    the solve function, and the memo that builds and solves each model once.
 
     ``location_observations`` builds every model with (move, cell) observations; the
     on-disk cache keys on the file's content, so those solutions never mix with the others.
@@ -225,46 +238,57 @@ class AtePolicies:
     ) -> None:
         self.behaviours = behaviours
         self.variant = variant
-        self.solve = solve or solver_for("auto")
+        self.solve = solve or self._default_solve()
         self.rewards = rewards
         self.preference = tuple(preference) if preference is not None else None
         self.location_observations = location_observations
-        self._solved: dict[
-            tuple[str, tuple[str, ...] | None], tuple[AteModel, AlphaVectorPolicy]
-        ] = {}
+        self._solved: dict[Hashable, tuple[AteModel | FullAteModel, AlphaVectorPolicy]] = {}
 
-    def key(self, perspective: str, tasks: Iterable[str] | None = None) -> tuple:
-        """D models are keyed by perspective alone, S models also by the remaining tasks."""
-        if self.variant == "D" or tasks is None:
-            return (perspective, None)
-        return (perspective, tuple(sorted(set(tasks))))
+    @staticmethod
+    def _default_solve() -> Solve:
+        """The solve function used when none is given."""
+        return solver_for("auto")
 
-    def get(
-        self, perspective: str, tasks: Iterable[str] | None = None
-    ) -> tuple[AteModel, AlphaVectorPolicy]:
-        """The model and its solved policy (built and solved on first use)."""
-        key = self.key(perspective, tasks)
+    def _memo(
+        self, key: Hashable, build: Callable[..., M], **where: object
+    ) -> tuple[M, AlphaVectorPolicy]:
+        """The model ``build(behaviours, **where)`` (with the bank's variant and options)
+        and its solved policy, kept under ``key``: built and solved on first use."""
         found = self._solved.get(key)
         if found is None:
-            model = build_ate_model(
+            model = build(
                 self.behaviours,
-                perspective,
-                self.variant,
-                tasks=key[1],
+                variant=self.variant,
                 rewards=self.rewards,
                 preference=self.preference,
                 location_observations=self.location_observations,
+                **where,
             )
             found = (model, self.solve(model))
             self._solved[key] = found
-        return found
+        return found  # type: ignore[return-value]
 
     def __len__(self) -> int:
         """How many models have been solved (or fetched) so far."""
         return len(self._solved)
 
 
-class FullAtePolicies(AtePolicies):
+class AtePolicies(PolicyBank):
+    """A bank of solved ATE-POMDPs of one layout and variant: ``get(perspective, tasks)``."""
+
+    def key(self, perspective: str, tasks: Iterable[str] | None = None) -> tuple:
+        """D models are keyed by perspective alone, S models also by the remaining tasks."""
+        return (perspective, _task_key(self.variant, tasks))
+
+    def get(
+        self, perspective: str, tasks: Iterable[str] | None = None
+    ) -> tuple[AteModel, AlphaVectorPolicy]:
+        """The model and its solved policy (built and solved on first use)."""
+        key = self.key(perspective, tasks)
+        return self._memo(key, build_ate_model, perspective=perspective, tasks=key[1])
+
+
+class FullAtePolicies(PolicyBank):
     """A bank of solved full ATE-POMDPs of one layout and variant: ``get(tasks)``.
 
     D: one model of every perspective and task (``tasks`` is ignored); S: one model of
@@ -272,42 +296,19 @@ class FullAtePolicies(AtePolicies):
     incprune does not finish on full models) through the same cache as `AtePolicies`.
     """
 
-    def __init__(
-        self,
-        behaviours: Behaviours,
-        variant: str = "D",
-        solve: Solve | None = None,
-        rewards: AteRewards | None = None,
-        preference: Iterable[str] | None = None,
-        location_observations: bool = False,
-    ) -> None:
-        super().__init__(
-            behaviours, variant, solve or grid(), rewards, preference, location_observations
-        )
-        self._full: dict[tuple[str, ...] | None, tuple[FullAteModel, AlphaVectorPolicy]] = {}
+    @staticmethod
+    def _default_solve() -> Solve:
+        """Grid: exact incprune does not finish on full models."""
+        return grid()
 
-    def get(  # type: ignore[override]
-        self, tasks: Iterable[str] | None = None
-    ) -> tuple[FullAteModel, AlphaVectorPolicy]:
+    def key(self, tasks: Iterable[str] | None = None) -> tuple[str, ...] | None:
+        """D's one model is keyed None, S's by the remaining tasks."""
+        return _task_key(self.variant, tasks)
+
+    def get(self, tasks: Iterable[str] | None = None) -> tuple[FullAteModel, AlphaVectorPolicy]:
         """The full model (of ``tasks`` for S) and its solved policy, solved on first use."""
-        key = None if self.variant == "D" or tasks is None else tuple(sorted(set(tasks)))
-        found = self._full.get(key)
-        if found is None:
-            model = build_full_ate_model(
-                self.behaviours,
-                self.variant,
-                tasks=key,
-                rewards=self.rewards,
-                preference=self.preference,
-                location_observations=self.location_observations,
-            )
-            found = (model, self.solve(model))
-            self._full[key] = found
-        return found
-
-    def __len__(self) -> int:
-        """How many full models have been solved (or fetched) so far."""
-        return len(self._full)
+        key = self.key(tasks)
+        return self._memo(key, build_full_ate_model, tasks=key)
 
 
 def bank_for(
@@ -316,7 +317,7 @@ def bank_for(
     solve: Solve | None = None,
     rewards: AteRewards | None = None,
     preference: Iterable[str] | None = None,
-) -> AtePolicies:
+) -> PolicyBank:
     """The policy bank ``make_team`` asks for by name (`hrc.bank_name`): ``D`` / ``S`` an
     `AtePolicies`, ``-full`` a `FullAtePolicies`, ``-loc`` with location observations."""
     variant, *flags = name.split("-")
