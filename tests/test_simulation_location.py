@@ -26,6 +26,7 @@ from atepomdp.simulation.policies import (
 )
 from atepomdp.simulation.studies import location_study, true_task
 from atepomdp.simulation.teammates import AteRobot, FullAteRobot, Person
+from atepomdp.simulation.whereabouts import Whereabouts
 from atepomdp.simulation.world import World
 
 TEAMS = [
@@ -191,7 +192,7 @@ class _StartAgnostic(FullAteRobot):
     def begin(self, world, body, rng) -> None:
         """Both starts are possible."""
         super().begin(world, body, rng)
-        self.possible = set(world.layout.start_names)
+        self.whereabouts = Whereabouts.standing_on(world.layout.start_names, 1, world.behaviours)
 
 
 def _start_agnostic(banks, location: bool) -> list[tuple[int, str, bool]]:

@@ -4,7 +4,8 @@
 `summary(frame)` the mean/σ table of tables 4.1–4.12. Modules: `world` (the episode's
 state), `teammates` (people and robots), `hrc` (the loop and the teams), `policies` (the
 solved ATE-POMDPs), `metrics` (frames and summaries), `studies` (measurements built on
-`simulate`, e.g. `location_study`).
+`simulate`, e.g. `location_study`), `whereabouts` (what the full-model robot knows of the
+person while it does not watch).
 """
 
 from __future__ import annotations

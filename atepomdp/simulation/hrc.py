@@ -155,6 +155,7 @@ def run_episode(
     """Simulate one episode; one result row per teammate (see `metrics.EPISODE_COLUMNS`)."""
     if collision_cost < 0:
         raise SimulationError(f"the collision cost must be >= 0, not {collision_cost}")
+    world.collision_cost = collision_cost
     cell = world.layout.cell_of(start)
     bodies = {mate.name: Body(mate.name, cell, start) for mate in team}
     for mate in team:

@@ -28,6 +28,7 @@ from atepomdp.belief import (
 )
 from atepomdp.gridworld import Move, manhattan
 from atepomdp.simulation.policies import on_the_way
+from atepomdp.simulation.whereabouts import Stages, Whereabouts
 from atepomdp.simulation.world import Body, SimulationError, View, World
 
 
@@ -382,71 +383,84 @@ class FullAteRobot(AteRobot):
     """Thinks with the full ATE-POMDP (issue 6): one model holding every perspective, so it
     never asks the simulation where the person is (no perspective oracle).
 
-    Its initial belief in each thinking phase (``b_partial`` with the person's progress k,
-    the View's counted time steps, or ``b_full``) covers the trajectories from the
-    perspectives it thinks possible to the tasks of its list plus the tasks it collided on
-    (the person may be doing them). Possible perspectives: its own start cell at the
-    episode start, afterwards the tasks holding belief when it last indicated (D: the
-    task X of ``human_X``, it is certain). D removes X from its list and picks as
-    `AteRobot`; S does the ``assist_X`` task and drops the person's task from its list
-    only when certain. While the person cannot yet have completed a trajectory its last
-    indication held (its own clock: one move a step), D picks again at once and S
-    believes the person still on it. An observation its belief cannot explain means the
-    person left the modelled behaviours (or did more than it could see while it acted): it
-    counts a *reset* and widens its belief, without an oracle, to every perspective and
-    every task it has not done itself.
+    Its belief covers the trajectories to every task the person may be doing: each task it
+    has not taken itself and does not know the person has done (it knows when it was
+    certain of the person's task at an indication). When it stops watching to do a task,
+    it keeps `Whereabouts`: the trajectories its belief held and, by its own clock and the
+    warnings it caused, when the person can have finished them. A thinking phase then
+    starts from that alone: the person still on its way (D picks again at once; S watches
+    the way), standing on or walking from the object at a held trajectory's end (a belief
+    from that perspective), or possibly past it (every perspective). Initial beliefs are
+    ``b_partial`` with the person's progress k (the View's counted time steps) or
+    ``b_full``. Once its belief says the person has just collected an object and the
+    policy waits, a new phase starts from that object. So the belief always holds the
+    person's true state while the person keeps to the modelled behaviours: an observation
+    it cannot explain means the person left them, and it counts a *reset* and widens,
+    without an oracle, to every perspective and every task it has not done itself.
 
+    D removes X of ``human_X`` from its list and picks as `AteRobot`; S does the
+    ``assist_X`` task and drops the person's task from its list only when certain.
     ``policies.get(tasks)`` returns ``(FullAteModel, policy)``: D has one model for the
-    episode, S one per remaining-task set (see `policies.FullAtePolicies`).
+    episode, S one per set of tasks its belief covers (see `policies.FullAtePolicies`).
     """
 
     def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
         """Start believing the person is on the robot's own start cell."""
         super().begin(world, body, rng)
-        self.possible: set[str] = {body.place}
-        self.contested: set[str] = set()  # tasks it collided on: maybe the person's
         self.full: FullAteModel | None = None
-        self.way: list[tuple[str, str]] = []  # the trajectories held at its last indication
-        self.arrives = 0  # the first step the person can have completed one of them
+        self.person_did: set[str] = set()  # tasks it was certain the person was doing
+        self.whereabouts = Whereabouts.standing_on([body.place], 1, world.behaviours)
 
     def warned(self, task: str, view: View) -> None:
-        """Pick again in the warning step; the person may be doing ``task``."""
+        """Pick again in the warning step; the person's next steps are warnings."""
         super().warned(task, view)
-        self.contested.add(task)
+        self.whereabouts = self.whereabouts.delayed(self.world.collision_cost)
 
     def think(self, view: View) -> str | None:
         """One step of Algorithm 5 with the full model's belief."""
         if self.repick:
             self.repick = False
             return self._pick(self.inferred, "after the warning")
-        if self.b is None and view.t < self.arrives:
-            if self.variant == "D" and len(self.way) == 1:
-                return self._pick(self.inferred, f"person still on its way to {self.inferred}")
-            if self.variant == "S" and self._watch_the_way(view):
-                return self._act(view)
-        if self.b is None and not self._start(view):
-            self._reset(view, "its belief fits no trajectory")
-            if self.b is None:
-                return self._pick(self.inferred, "no belief fits")
-            return self._act(view)
+        if self.b is not None and self._just_collected():
+            # the person has collected one of the held objects and thinks now
+            self.whereabouts = Whereabouts.standing_on(
+                self.whereabouts_of_belief().ends, view.t, self.world.behaviours
+            )
+            self.b = None
+        if self.b is None:
+            stages = self.whereabouts.at(view.t)
+            if stages.on_the_way and not stages.at_an_end:
+                if self.variant == "D":
+                    return self._pick(self.inferred, f"person still on its way to {self.inferred}")
+                if self._watch_the_way(view):
+                    return self._act(view)
+            if not self._start(view, stages):
+                self._reset(view, "its belief fits no trajectory")
+                if self.b is None:
+                    return self._pick(self.inferred, "no belief fits")
         return self._act(view)
+
+    def whereabouts_of_belief(self) -> Whereabouts:
+        """Its current belief as whereabouts (the person before this step's move)."""
+        assert self.full is not None and self.b is not None
+        return Whereabouts.from_belief(self.full, self.b, self.world.t, self.world.behaviours)
+
+    def _just_collected(self) -> bool:
+        """Whether its belief holds only trajectory ends (the person collected at the last
+        observed step) and its policy waits: the belief has no future, a new phase begins."""
+        assert self.full is not None and self.b is not None
+        held = [self.full.state_of(int(s)) for s in np.flatnonzero(self.b > 0)]
+        if not held or any(w is None for w in held):
+            return False
+        ends = all(k == len(self.full.trajectory(p, x)) for p, x, k in held)  # type: ignore[misc]
+        return ends and int(self.policy.action(self.b)) == FullAteModel.WAIT  # type: ignore[attr-defined]
 
     def _act(self, view: View) -> str | None:
         """Act on the policy at the current belief: observe on ``wait``, else indicate."""
         assert self.full is not None and self.b is not None
         action = int(self.policy.action(self.b))  # type: ignore[attr-defined]
         if action == FullAteModel.WAIT:
-            if view.observation is None:
-                self.note = f"wait (nothing to see); {self._describe()}"
-                return None
-            try:
-                self.b = self._update(self.observed(view))
-                self.seen += 1
-                self.note = f"wait, saw {self.observed(view)}; {self._describe()}"
-            except ImpossibleObservation:
-                self._reset(view, f"{self.observed(view)} fits no modelled behaviour")
-                if self.b is not None:
-                    self._observe_after_reset(view)
+            self._wait(view)
             return None
         task = self.full.task_of(action)
         assert task is not None
@@ -455,56 +469,78 @@ class FullAteRobot(AteRobot):
         held = {t for t, m in mass.items() if m > 1e-12}
         person = task if self.variant == "D" else self._most_likely()
         self.indications.append((view.t, task, person, mass[person], self.seen))
-        self._remember_the_way(view.t)
+        self.whereabouts = self.whereabouts_of_belief()
         self.inferred = person
-        self.possible = held if held else {person}
         self.b = None
+        if len(held) == 1:
+            self.person_did.add(person)
         if self.variant == "D":
             if task in self.todo:
                 self.todo.remove(task)
-            self.contested.discard(task)
             return self._pick(task, name)
-        if len(held) == 1:
-            if person in self.todo:
-                self.todo.remove(person)
-            self.contested.discard(person)
+        if len(held) == 1 and person in self.todo:
+            self.todo.remove(person)
         self.note = f"{name}: does {task}, person on {'/'.join(sorted(held))}"
         return self.select(task)
 
-    def _remember_the_way(self, t: int) -> None:
-        """The trajectories its belief holds and the first step the person can complete
-        one: by its own clock (one move a step) it knows when the person is still on it."""
-        assert self.full is not None and self.b is not None
-        way: dict[tuple[str, str], int] = {}
-        for s in np.flatnonzero(self.b):
-            where = self.full.state_of(int(s))
-            if where is not None:
-                perspective, task, k = where
-                left = len(self.full.trajectory(perspective, task)) - k
-                way[(perspective, task)] = min(way.get((perspective, task), left), left)
-        self.way = sorted(way)
-        self.arrives = t + min(way.values(), default=0)
+    def _wait(self, view: View) -> None:
+        """``wait``: observe the person's move of this step (none when it did not act)."""
+        if view.observation is None:
+            self.note = f"wait (nothing to see); {self._describe()}"
+            return
+        try:
+            self.b = self._update(self.observed(view))
+            self.seen += 1
+            self.note = f"wait, saw {self.observed(view)}; {self._describe()}"
+        except ImpossibleObservation:
+            self._reset(view, f"{self.observed(view)} fits no modelled behaviour")
+            if self.b is not None:
+                self._observe_after_reset(view)
+
+    def _possible_tasks(self) -> set[str]:
+        """Tasks the person may be doing now or later: not its own, not known done."""
+        return set(self.world.tasks) - self.own - self.person_did
 
     def _watch_the_way(self, view: View) -> bool:
-        """S: the person is still on a trajectory it held; believe so (False if none fits)."""
-        tasks = sorted(set(self.todo) | self.contested | {task for _, task in self.way})
+        """S: the person is still on a trajectory it held; believe so (False if none fits,
+        or if the way starts from several perspectives: no seeded belief says that)."""
+        way = list(self.whereabouts.way)
+        if len({p for p, _ in way}) != 1:
+            return False
+        tasks = sorted(self._possible_tasks() | {task for _, task in way})
         self.seen = 0
         self.full, self.policy = self.policies.get(tasks)  # type: ignore[attr-defined]
         assert self.full is not None
         self._check_model(self.full)
         k = view.person_k if self.belief_kind == "partial" else None
         try:
-            self.b = on_the_way(self.full, self.way, k)
+            self.b = on_the_way(self.full, way, k)
         except AteError:
             self.b = None
             return False
         self.perspective = "way"
         return True
 
-    def _start(self, view: View) -> bool:
-        """The thinking phase's initial belief from its own knowledge; False if none fits."""
-        tasks = sorted(set(self.todo) | self.contested)
-        return self._believe(view, tasks, sorted(self.possible))
+    def _start(self, view: View, stages: Stages) -> bool:
+        """The thinking phase's initial belief from its own knowledge; False if none fits.
+
+        From the ends of the held trajectories when the person can only stand on or walk
+        from one of them (one end, or for S several, all tasks of the model: beliefs the
+        grid was seeded with); from every perspective when it may still be on its way as
+        well, or past a further object.
+        """
+        tasks = self._possible_tasks()
+        if stages.on_the_way:
+            tasks |= {task for _, task in self.whereabouts.way}
+        ordered = sorted(tasks)
+        ends = list(self.whereabouts.ends)
+        narrow = not stages.on_the_way and not stages.beyond
+        if narrow and (len(ends) == 1 or (self.variant == "S" and set(ends) <= tasks)):
+            return self._believe(view, ordered, ends)
+        if not ordered:
+            return False
+        wide = self.policies.get(ordered)[0].perspectives  # type: ignore[attr-defined]
+        return self._believe(view, ordered, wide)
 
     def _reset(self, view: View, why: str) -> None:
         """The person left what it believed: count a reset and widen, without an oracle."""

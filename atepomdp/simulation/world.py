@@ -71,6 +71,7 @@ class World:
         self.completed: dict[str, str] = {}  # task -> who completed it
         self.claims: dict[str, str] = {}  # task -> who is doing it
         self.t = 0  # the current step, set by the loop
+        self.collision_cost = 1  # the warning's length in steps, a rule both know; set by the loop
         self.events: list[
             tuple[int, str, str, str]
         ] = []  # (t, who, claim|complete|collision, task)

@@ -1,0 +1,187 @@
+"""What the full-model robot knows of the person while it does not watch (issue 6).
+
+`Whereabouts` is checked against step counts worked out by hand from Sample's geometry
+(Manhattan distance + 1 moves per trajectory) and against the simulated person itself.
+The full teams' promise, no resets while the person keeps to the modelled behaviours, is
+checked on every shipped layout with a simple certainty policy in place of the solved one:
+resets depend only on whether the belief keeps the person's true state, not on how good
+the policy is, and solving 6x6's and 7x7's full models would not fit in a test.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from atepomdp import layouts
+from atepomdp.ate import FullAteModel, build_full_ate_model
+from atepomdp.behaviours import Behaviours, learn_behaviours
+from atepomdp.gridworld import manhattan
+from atepomdp.simulation import simulate
+from atepomdp.simulation.hrc import run_episode
+from atepomdp.simulation.teammates import Person
+from atepomdp.simulation.whereabouts import Whereabouts
+from atepomdp.simulation.world import World
+
+
+@pytest.fixture(scope="module")
+def sample() -> tuple[FullAteModel, Behaviours]:
+    """Sample's full D model and its behaviours."""
+    behaviours = learn_behaviours(layouts.load("sample"))
+    return build_full_ate_model(behaviours, "D"), behaviours
+
+
+def _point(model: FullAteModel, *states: tuple[str, str, int]) -> np.ndarray:
+    """A uniform belief over (perspective, task, k) states."""
+    b = np.zeros(model.pomdp.n_states)
+    for perspective, task, k in states:
+        b[model.state(task, k, perspective)] = 1.0 / len(states)
+    return b
+
+
+def test_moves_left_give_the_completion_step(sample) -> None:
+    """H→A is 4 moves + collect. One move in, before step 3's move: moves at steps 3–6,
+    collected at 6; from A the shortest trajectory is 5 long (to B or C), so a further
+    object can be collected at 6 + 1 (think) + 5 = 12 at the earliest."""
+    model, behaviours = sample
+    cells = behaviours.layout.objects
+    assert manhattan(cells["A"], cells["B"]) + 1 == 5
+    w = Whereabouts.from_belief(model, _point(model, ("H", "A", 1)), 3, behaviours)
+    assert (w.way, w.ends) == ((("H", "A"),), ("A",))
+    assert (w.first_done, w.last_done, w.next_done) == (6, 6, 12)
+    assert w.at(6).on_the_way and not w.at(6).at_an_end
+    assert not w.at(7).on_the_way and w.at(7).at_an_end and not w.at(7).beyond
+    assert not w.at(12).beyond and w.at(13).beyond
+
+
+def test_k_zero_may_still_be_thinking(sample) -> None:
+    """At k = 0 the person may make its first move now or think first: one step later."""
+    model, behaviours = sample
+    w = Whereabouts.from_belief(model, _point(model, ("H", "A", 0)), 1, behaviours)
+    assert (w.first_done, w.last_done) == (5, 6)
+    assert w.at(6).on_the_way and w.at(6).at_an_end
+
+
+def test_several_trajectories_span_the_earliest_and_latest(sample) -> None:
+    """H→A at k = 3 (2 left) and A→D at k = 1 (8 left), before step 10's move."""
+    model, behaviours = sample
+    b = _point(model, ("H", "A", 3), ("A", "D", 1))
+    w = Whereabouts.from_belief(model, b, 10, behaviours)
+    assert w.ends == ("A", "D")
+    assert (w.first_done, w.last_done) == (11, 17)
+    # the shortest trajectory from A or D is 5 long
+    assert w.next_done == 11 + 1 + 5
+
+
+def test_a_collision_delays_everything(sample) -> None:
+    """c warning steps shift every step by c."""
+    model, behaviours = sample
+    w = Whereabouts.from_belief(model, _point(model, ("H", "A", 1)), 3, behaviours).delayed(2)
+    assert (w.first_done, w.last_done, w.next_done) == (8, 8, 14)
+
+
+def test_standing_on_an_object(sample) -> None:
+    """Collected before step t: it thinks at t, so it can be past another object after
+    t + 5 (think at t, five moves, collect at t + 5)."""
+    _model, behaviours = sample
+    w = Whereabouts.standing_on(["A"], 7, behaviours)
+    assert not w.at(7).on_the_way and w.at(7).at_an_end
+    assert not w.at(12).beyond and w.at(13).beyond
+
+
+def test_the_simulated_person_keeps_to_the_count(sample) -> None:
+    """A person alone on Sample thinks at step 1 and makes its first trajectory's moves
+    (distance + 1 with `collect`) at steps 2, 3, …: the world's events show the collect at
+    1 + length, and `standing_on` the start at step 1 says it may be past another object
+    from the next step on, not before (the bound is tight)."""
+    _model, behaviours = sample
+    layout = behaviours.layout
+    world = World(layout, behaviours, list(layout.tasks), arranged=True)
+    run_episode(world, [Person("human")], "H", np.random.default_rng(0))
+    first = next(e for e in world.events if e[2] == "complete")
+    length = manhattan(layout.cell_of("H"), layout.objects[first[3]]) + 1
+    assert first[0] == 1 + length
+    w = Whereabouts.standing_on(["H"], 1, behaviours)
+    assert w.next_done == first[0]
+    assert not w.at(first[0]).beyond and w.at(first[0] + 1).beyond
+
+
+# --------------------------------------------------------------------------- no resets
+
+
+class CertaintyPolicy:
+    """D: name the most likely task once it holds at least ``level`` of the belief (so it
+    also names tasks it is unsure of), else wait. S: then assist the least likely task of
+    the model (ties by name), so the robot often does a task the person might be on."""
+
+    def __init__(self, model: FullAteModel, level: float) -> None:
+        self.model = model
+        self.level = level
+
+    def action(self, b: np.ndarray) -> int:
+        """The action at belief b."""
+        mass = dict.fromkeys(self.model.tasks, 0.0)
+        for s in np.flatnonzero(b > 0):
+            where = self.model.state_of(int(s))
+            if where is not None:
+                mass[where[1]] += float(b[s])
+        likely = min(mass, key=lambda t: (-mass[t], t))
+        if mass[likely] < self.level:
+            return FullAteModel.WAIT
+        if self.model.variant == "S":
+            likely = min(mass, key=lambda t: (mass[t], t))
+        return self.model.action_of(likely)
+
+
+class CertaintyBank:
+    """A policy bank of `CertaintyPolicy` on the real full models (no solver)."""
+
+    def __init__(self, behaviours: Behaviours, variant: str, level: float) -> None:
+        self.behaviours = behaviours
+        self.variant = variant
+        self.level = level
+        self.models: dict[tuple[str, ...] | None, FullAteModel] = {}
+
+    def get(self, tasks=None):
+        """The full model (of ``tasks`` for S) and its certainty policy."""
+        key = None if self.variant == "D" or tasks is None else tuple(sorted(set(tasks)))
+        if key not in self.models:
+            self.models[key] = build_full_ate_model(self.behaviours, self.variant, tasks=key)
+        model = self.models[key]
+        return model, CertaintyPolicy(model, self.level)
+
+
+CASES = [
+    ("ate-d-full", "random"),
+    ("ate-d-full", "arranged"),
+    ("ate-s-full", "random"),
+]
+
+
+@pytest.mark.parametrize("name", ["sample", "5x5a", "5x5b", "5x5c", "6x6", "7x7", "two-starts"])
+def test_no_resets_while_the_person_keeps_to_the_models(name: str) -> None:
+    """Every layout, both beliefs, collision costs 1 and 3, sure and unsure policies:
+    every task is done once and the robot never meets an observation it cannot explain."""
+    layout = layouts.load(name)
+    behaviours = learn_behaviours(layout)
+    for level in (1.0, 0.5):
+        banks = {v: CertaintyBank(behaviours, v, level) for v in ("D", "S")}
+        for team, order in CASES:
+            for belief in ("partial", "full"):
+                for cost in (1, 3):
+                    frame = simulate(
+                        layout,
+                        team=team,
+                        belief=belief,
+                        order=order,
+                        episodes=6,
+                        seed=11,
+                        collision_cost=cost,
+                        behaviours=behaviours,
+                        policies=lambda key, banks=banks: banks[key[0]],
+                    )
+                    label = f"{name} {team} {order} {belief} c={cost} level={level}"
+                    assert (frame["resets"] == 0).all(), label
+                    for _, episode in frame.groupby("episode"):
+                        done = sorted(t for c in episode["completed"] if c for t in c.split(","))
+                        assert done == layout.tasks, label
