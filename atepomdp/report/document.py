@@ -215,7 +215,9 @@ def _resets_section(results: pd.DataFrame) -> list[str]:
         "observation), so the robot loaded the model of the person's true perspective "
         "(SPEC §7). The full-model teams have no perspective oracle: their reset is an "
         "observation no modelled behaviour explains, after which they widen their belief "
-        "to every perspective. Mean resets per episode:",
+        "to every perspective. Each of their thinking phases starts from where the person "
+        "can be by the robot's own clock and the warnings it caused, so that happens only "
+        "when the person leaves the modelled behaviours. Mean resets per episode:",
         "",
         "| layout | order | team | belief | resets |",
         "|---|---|---|---|---:|",
