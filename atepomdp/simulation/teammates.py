@@ -27,6 +27,7 @@ from atepomdp.belief import (
     support,
 )
 from atepomdp.gridworld import Move, manhattan
+from atepomdp.model import TabularPOMDP
 from atepomdp.simulation.policies import on_the_way
 from atepomdp.simulation.whereabouts import Stages, Whereabouts
 from atepomdp.simulation.world import Body, SimulationError, View, World
@@ -258,19 +259,7 @@ class AteRobot(Robot):
         assert self.model is not None and self.b is not None
         action = int(self.policy.action(self.b))  # type: ignore[attr-defined]
         if action == AteModel.WAIT:
-            if view.observation is None:
-                self.note = f"wait (nothing to see); {self._describe()}"
-                return None
-            try:
-                self.b = self._update(self.observed(view))
-                self.seen += 1
-                self.note = f"wait, saw {self.observed(view)}; {self._describe()}"
-            except ImpossibleObservation:
-                self.resets += 1
-                if self._initialise(view, view.person_place, reset=True):
-                    self._observe_after_reset(view)
-                else:
-                    self.note = f"reset to {view.person_place}: no model fits; waits"
+            self._wait(view)
             return None
         task = self.model.task_of(action)
         assert task is not None
@@ -334,6 +323,31 @@ class AteRobot(Robot):
             return False
         return True
 
+    def _wait(self, view: View) -> None:
+        """``wait``: observe the person's move of this step (none when it did not act)."""
+        if view.observation is None:
+            self.note = f"wait (nothing to see); {self._describe()}"
+            return
+        try:
+            self.b = self._update(self.observed(view))
+            self.seen += 1
+            self.note = f"wait, saw {self.observed(view)}; {self._describe()}"
+        except ImpossibleObservation:
+            self._impossible(view)
+
+    def _impossible(self, view: View) -> None:
+        """The person is not where the model assumes: reset to its true perspective."""
+        self.resets += 1
+        if self._initialise(view, view.person_place, reset=True):
+            self._observe_after_reset(view)
+        else:
+            self.note = f"reset to {view.person_place}: no model fits; waits"
+
+    def _pomdp(self) -> TabularPOMDP:
+        """The POMDP its belief is over."""
+        assert self.model is not None
+        return self.model.pomdp
+
     def _observe_after_reset(self, view: View) -> None:
         """Feed this step's observation to the re-initialised belief."""
         assert self.model is not None and self.b is not None and view.observation is not None
@@ -349,9 +363,9 @@ class AteRobot(Robot):
 
     def _update(self, observation: str) -> np.ndarray:
         """The belief after ``wait`` and the person's move; a move the model never emits
-        (no trajectory of this perspective uses it) is impossible too."""
-        assert self.model is not None and self.b is not None
-        pomdp = self.model.pomdp
+        (no trajectory of the model uses it) is impossible too."""
+        assert self.b is not None
+        pomdp = self._pomdp()
         if observation not in pomdp.observations:
             raise ImpossibleObservation("wait", observation, self.b)
         return DiscreteUpdater(pomdp).update(self.b, AteModel.WAIT, observation)
@@ -372,8 +386,8 @@ class AteRobot(Robot):
 
     def _describe(self) -> str:
         """The belief's support, for the trace."""
-        assert self.model is not None and self.b is not None
-        shown = support(self.b, self.model.pomdp.states)
+        assert self.b is not None
+        shown = support(self.b, self._pomdp().states)
         text = " ".join(f"{s}:{p:.2f}" for s, p in list(shown.items())[:6])
         more = f" (+{len(shown) - 6})" if len(shown) > 6 else ""
         return f"b[{self.perspective}] {text}{more}"
@@ -483,19 +497,17 @@ class FullAteRobot(AteRobot):
         self.note = f"{name}: does {task}, person on {'/'.join(sorted(held))}"
         return self.select(task)
 
-    def _wait(self, view: View) -> None:
-        """``wait``: observe the person's move of this step (none when it did not act)."""
-        if view.observation is None:
-            self.note = f"wait (nothing to see); {self._describe()}"
-            return
-        try:
-            self.b = self._update(self.observed(view))
-            self.seen += 1
-            self.note = f"wait, saw {self.observed(view)}; {self._describe()}"
-        except ImpossibleObservation:
-            self._reset(view, f"{self.observed(view)} fits no modelled behaviour")
-            if self.b is not None:
-                self._observe_after_reset(view)
+    def _impossible(self, view: View) -> None:
+        """An observation its belief cannot explain: the person left the modelled
+        behaviours; widen without an oracle and observe again."""
+        self._reset(view, f"{self.observed(view)} fits no modelled behaviour")
+        if self.b is not None:
+            self._observe_after_reset(view)
+
+    def _pomdp(self) -> TabularPOMDP:
+        """The POMDP its belief is over."""
+        assert self.full is not None
+        return self.full.pomdp
 
     def _possible_tasks(self) -> set[str]:
         """Tasks the person may be doing now or later: not its own, not known done."""
@@ -585,15 +597,6 @@ class FullAteRobot(AteRobot):
             self.b = None
             self.note = f"{why}; {self.observed(view)} fits none either"
 
-    def _update(self, observation: str) -> np.ndarray:
-        """The belief after ``wait`` and the person's move (a move no trajectory of the
-        model emits is impossible too)."""
-        assert self.full is not None and self.b is not None
-        pomdp = self.full.pomdp
-        if observation not in pomdp.observations:
-            raise ImpossibleObservation("wait", observation, self.b)
-        return DiscreteUpdater(pomdp).update(self.b, FullAteModel.WAIT, observation)
-
     def _mass(self) -> dict[str, float]:
         """The belief held by each task's trajectories (from every perspective)."""
         assert self.full is not None and self.b is not None
@@ -603,11 +606,3 @@ class FullAteRobot(AteRobot):
             if where is not None:
                 mass[where[1]] += float(self.b[s])
         return mass
-
-    def _describe(self) -> str:
-        """The belief's support, for the trace."""
-        assert self.full is not None and self.b is not None
-        shown = support(self.b, self.full.pomdp.states)
-        text = " ".join(f"{s}:{p:.2f}" for s, p in list(shown.items())[:6])
-        more = f" (+{len(shown) - 6})" if len(shown) > 6 else ""
-        return f"b[{self.perspective}] {text}{more}"
