@@ -6,6 +6,9 @@ transcribed tables, so the report can show both side by side. A finding holds wh
 every case does, partly when some do, and does not hold when none does. The cost
 findings use eq. 4.1's lines: completion time = total − c₀·collisions, slope =
 collisions, with c₀ = 1 (the cost of the tables).
+
+Most findings are a rule judging one (layout, order) `At` a time (and, where it compares
+teams or beliefs, each of those there); `per_case` makes the rule the finding's test.
 """
 
 from __future__ import annotations
@@ -148,183 +151,157 @@ def _robots(summary: pd.DataFrame, layout: str, order: str) -> dict[str, dict]:
     return out
 
 
-def f_human_bound(summary: pd.DataFrame) -> list[Case]:
+#: one case's verdict, whether it holds and the numbers behind it; None where it does not apply
+Judgement = tuple[bool, str] | None
+BELIEFS = {"partial": "partial", "full": "full"}
+
+
+@dataclass(frozen=True)
+class At:
+    """One (layout, order) of a summary frame, where a finding judges a case."""
+
+    summary: pd.DataFrame
+    layout: str
+    order: str
+
+    def team(self, team: str, belief: str = "") -> dict | None:
+        """The team's summary row here, or None when it was not run."""
+        return _get(self.summary, self.layout, self.order, team, belief)
+
+    def robots(self) -> dict[str, dict]:
+        """The robot teams run here, by short name."""
+        return _robots(self.summary, self.layout, self.order)
+
+
+def per_case(
+    judge: Callable[..., Judgement], parts: dict[str, object] | None = None
+) -> Callable[[pd.DataFrame], list[Case]]:
+    """A finding's test from its rule: ``judge(at)`` at every (layout, order) present, or
+    ``judge(at, part)`` for each of ``parts`` (named by their keys) there, in that order."""
+
+    def test(summary: pd.DataFrame) -> list[Case]:
+        """The cases the rule applies to, judged."""
+        cases = []
+        for layout, order in _cases(summary):
+            at = At(summary, layout, order)
+            for name, part in (parts or {"": None}).items():
+                judgement = judge(at) if parts is None else judge(at, part)
+                if judgement is not None:
+                    where = f"{layout}/{order}" + (f" {name}" if name else "")
+                    cases.append(Case(where, *judgement))
+        return cases
+
+    return test
+
+
+def _overtakes(row: dict, rival: dict) -> tuple[bool, float | None]:
+    """Whether ``row``'s eq. 4.1 line drops below ``rival``'s at some c ≤ 10, and that c
+    (None: never)."""
+    c = crossing_cost(_line(row), _line(rival))
+    return c is not None and c <= 10, c
+
+
+def f_human_bound(at: At) -> Judgement:
     """No robot team reaches Human's total time (c = 1)."""
-    cases = []
-    for layout, order in _cases(summary):
-        human = _get(summary, layout, order, "human")
-        robots = _robots(summary, layout, order)
-        if human is None or not robots:
-            continue
-        best = min(robots, key=lambda k: robots[k]["total"])
-        gap = robots[best]["total"] - human["total"]
-        cases.append(
-            Case(
-                f"{layout}/{order}",
-                gap > 0,
-                f"best robot team {best} {robots[best]['total']:.2f} vs Human {human['total']:.2f}",
-            )
-        )
-    return cases
+    human, robots = at.team("human"), at.robots()
+    if human is None or not robots:
+        return None
+    best = min(robots, key=lambda k: robots[k]["total"])
+    return (
+        robots[best]["total"] > human["total"],
+        f"best robot team {best} {robots[best]['total']:.2f} vs Human {human['total']:.2f}",
+    )
 
 
-def f_random_at_zero(summary: pd.DataFrame) -> list[Case]:
+def f_random_at_zero(at: At) -> Judgement:
     """At c = 0 Random's total is within Human's σ of Human's total."""
-    cases = []
-    for layout, order in _cases(summary):
-        human, rnd = _get(summary, layout, order, "human"), _get(summary, layout, order, "random")
-        if human is None or rnd is None:
-            continue
-        at_zero = _line(rnd)[0]
-        cases.append(
-            Case(
-                f"{layout}/{order}",
-                abs(at_zero - human["total"]) <= human["total_sd"],
-                f"Random(c=0) {at_zero:.2f} vs Human {human['total']:.2f} "
-                f"± {human['total_sd']:.2f}",
-            )
-        )
-    return cases
+    human, rnd = at.team("human"), at.team("random")
+    if human is None or rnd is None:
+        return None
+    at_zero = _line(rnd)[0]
+    return (
+        abs(at_zero - human["total"]) <= human["total_sd"],
+        f"Random(c=0) {at_zero:.2f} vs Human {human['total']:.2f} ± {human['total_sd']:.2f}",
+    )
 
 
-def f_random_steepest(summary: pd.DataFrame) -> list[Case]:
+def f_random_steepest(at: At) -> Judgement:
     """Random collides the most, so its total grows fastest with c."""
-    cases = []
-    for layout, order in _cases(summary):
-        robots = _robots(summary, layout, order)
-        if "Random" not in robots or len(robots) < 2:
-            continue
-        worst = max(robots, key=lambda k: (robots[k]["collisions"], k == "Random"))
-        cases.append(
-            Case(
-                f"{layout}/{order}",
-                worst == "Random",
-                f"collisions: Random {robots['Random']['collisions']:.2f}, most: "
-                f"{worst} {robots[worst]['collisions']:.2f}",
-            )
-        )
-    return cases
+    robots = at.robots()
+    if "Random" not in robots or len(robots) < 2:
+        return None
+    worst = max(robots, key=lambda k: (robots[k]["collisions"], k == "Random"))
+    return (
+        worst == "Random",
+        f"collisions: Random {robots['Random']['collisions']:.2f}, most: "
+        f"{worst} {robots[worst]['collisions']:.2f}",
+    )
 
 
-def f_distance_best_on_sample(summary: pd.DataFrame) -> list[Case]:
+def f_distance_best_on_sample(at: At) -> Judgement:
     """On Sample, Distance has the lowest total time of the robot teams (c = 1)."""
-    cases = []
-    for layout, order in _cases(summary):
-        robots = _robots(summary, layout, order)
-        if layout != "sample" or "Distance" not in robots:
-            continue
-        best = min(robots, key=lambda k: (robots[k]["total"], k != "Distance"))
-        cases.append(
-            Case(
-                f"{layout}/{order}",
-                best == "Distance",
-                f"Distance {robots['Distance']['total']:.2f}, best {best} "
-                f"{robots[best]['total']:.2f}",
-            )
-        )
-    return cases
+    robots = at.robots()
+    if at.layout != "sample" or "Distance" not in robots:
+        return None
+    best = min(robots, key=lambda k: (robots[k]["total"], k != "Distance"))
+    return (
+        best == "Distance",
+        f"Distance {robots['Distance']['total']:.2f}, best {best} {robots[best]['total']:.2f}",
+    )
 
 
-def f_sample_s_matches_distance(summary: pd.DataFrame) -> list[Case]:
+def f_sample_s_matches_distance(at: At) -> Judgement:
     """On Sample (random order) S b_partial matches Distance at some c within 0…10 (≈ 8.5)."""
-    cases = []
-    dist = _get(summary, "sample", "random", "distance")
-    s = _get(summary, "sample", "random", "ate-s", "partial")
-    if dist is not None and s is not None:
-        c = crossing_cost(_line(s), _line(dist))
-        text = "never" if c is None else f"c = {c:.2f}"
-        cases.append(
-            Case(
-                "sample/random",
-                c is not None and c <= 10,
-                f"S partial reaches Distance at {text} (dissertation: about 8.5)",
-            )
-        )
-    return cases
+    dist, s = at.team("distance"), at.team("ate-s", "partial")
+    if (at.layout, at.order) != ("sample", "random") or dist is None or s is None:
+        return None
+    holds, c = _overtakes(s, dist)
+    text = "never" if c is None else f"c = {c:.2f}"
+    return holds, f"S partial reaches Distance at {text} (dissertation: about 8.5)"
 
 
-def f_ate_beats_distance_with_cost(summary: pd.DataFrame) -> list[Case]:
+def f_ate_beats_distance_with_cost(at: At, group: tuple[str, str]) -> Judgement:
     """Off Sample, each ATE team overtakes Distance at some c ≤ 10 (≈ 7.5 random, 1.5 arranged)."""
-    cases = []
-    for layout, order in _cases(summary):
-        dist = _get(summary, layout, order, "distance")
-        if layout == "sample" or dist is None:
-            continue
-        for team, belief in ATE_GROUPS:
-            row = _get(summary, layout, order, team, belief)
-            if row is None:
-                continue
-            c = crossing_cost(_line(row), _line(dist))
-            text = "never" if c is None else f"above c = {c:.2f}"
-            cases.append(
-                Case(
-                    f"{layout}/{order} {_name(team, belief)}",
-                    c is not None and c <= 10,
-                    f"beats Distance {text}",
-                )
-            )
-    return cases
+    dist, row = at.team("distance"), at.team(*group)
+    if at.layout == "sample" or dist is None or row is None:
+        return None
+    holds, c = _overtakes(row, dist)
+    return holds, f"beats Distance {'never' if c is None else f'above c = {c:.2f}'}"
 
 
-def f_ate_d_arranged(summary: pd.DataFrame) -> list[Case]:
+def f_ate_d_arranged(at: At) -> Judgement:
     """In arranged order ATE-D b_partial beats Distance and Random (c = 1)."""
-    cases = []
-    for layout, order in _cases(summary):
-        d = _get(summary, layout, order, "ate-d", "partial")
-        others = {
-            k: v for k, v in _robots(summary, layout, order).items() if k in ("Random", "Distance")
-        }
-        if order != "arranged" or d is None or not others:
-            continue
-        rival = min(others, key=lambda k: others[k]["total"])
-        cases.append(
-            Case(
-                f"{layout}/{order}",
-                d["total"] < others[rival]["total"],
-                f"D partial {d['total']:.2f} vs {rival} {others[rival]['total']:.2f}",
-            )
-        )
-    return cases
+    d = at.team("ate-d", "partial")
+    others = {k: v for k, v in at.robots().items() if k in ("Random", "Distance")}
+    if at.order != "arranged" or d is None or not others:
+        return None
+    rival = min(others, key=lambda k: others[k]["total"])
+    return (
+        d["total"] < others[rival]["total"],
+        f"D partial {d['total']:.2f} vs {rival} {others[rival]['total']:.2f}",
+    )
 
 
-def f_s_beats_d_random(summary: pd.DataFrame) -> list[Case]:
+def f_s_beats_d_random(at: At, belief: str) -> Judgement:
     """In random order ATE-S has a lower total time than ATE-D under the same belief."""
-    cases = []
-    for layout, order in _cases(summary):
-        for belief in ("partial", "full"):
-            d = _get(summary, layout, order, "ate-d", belief)
-            s = _get(summary, layout, order, "ate-s", belief)
-            if order != "random" or d is None or s is None:
-                continue
-            cases.append(
-                Case(
-                    f"{layout}/{order} {belief}",
-                    s["total"] < d["total"],
-                    f"S {s['total']:.2f} vs D {d['total']:.2f}",
-                )
-            )
-    return cases
+    d, s = at.team("ate-d", belief), at.team("ate-s", belief)
+    if at.order != "random" or d is None or s is None:
+        return None
+    return s["total"] < d["total"], f"S {s['total']:.2f} vs D {d['total']:.2f}"
 
 
-def f_ate_d_few_collisions_arranged(summary: pd.DataFrame) -> list[Case]:
+def f_ate_d_few_collisions_arranged(at: At, belief: str) -> Judgement:
     """Arranged order: ATE-D has no collisions under b_partial and < 1 under b_full."""
-    cases = []
-    for layout, order in _cases(summary):
-        if order != "arranged":
-            continue
-        for belief, limit in (("partial", 0.0), ("full", 1.0)):
-            d = _get(summary, layout, order, "ate-d", belief)
-            if d is None:
-                continue
-            ok = d["collisions"] == 0 if belief == "partial" else d["collisions"] < limit
-            cases.append(
-                Case(f"{layout}/{order} {belief}", bool(ok), f"collisions {d['collisions']:.2f}")
-            )
-    return cases
+    d = at.team("ate-d", belief)
+    if at.order != "arranged" or d is None:
+        return None
+    ok = d["collisions"] == 0 if belief == "partial" else d["collisions"] < 1.0
+    return bool(ok), f"collisions {d['collisions']:.2f}"
 
 
 def f_random_collisions_grow(summary: pd.DataFrame) -> list[Case]:
-    """Random collides more on the larger grids (6x6, 7x7) than on the 5×5 ones."""
+    """Random collides more on the larger grids (6x6, 7x7) than on the 5×5 ones (a case
+    per order, over its layouts)."""
     cases = []
     for order in dict.fromkeys(summary["order"]):
         rnd = summary[(summary["order"] == order) & (summary["team"] == "random")]
@@ -342,86 +319,75 @@ def f_random_collisions_grow(summary: pd.DataFrame) -> list[Case]:
     return cases
 
 
-def f_full_less_work(summary: pd.DataFrame) -> list[Case]:
+def f_full_less_work(at: At, team: str) -> Judgement:
     """Under b_full the ATE robot completes fewer tasks than under b_partial."""
-    cases = []
-    for layout, order in _cases(summary):
-        for team in ("ate-d", "ate-s"):
-            p = _get(summary, layout, order, team, "partial")
-            f = _get(summary, layout, order, team, "full")
-            if p is None or f is None or pd.isna(p.get("robot_tasks")):
-                continue
-            cases.append(
-                Case(
-                    f"{layout}/{order} {_name(team, '')}",
-                    f["robot_tasks"] < p["robot_tasks"],
-                    f"robot tasks {p['robot_tasks']:.2f} → {f['robot_tasks']:.2f}, thinking "
-                    f"{p['robot_thinking']:.2f} → {f['robot_thinking']:.2f}",
-                )
-            )
-    return cases
+    p, f = at.team(team, "partial"), at.team(team, "full")
+    if p is None or f is None or pd.isna(p.get("robot_tasks")):
+        return None
+    return (
+        f["robot_tasks"] < p["robot_tasks"],
+        f"robot tasks {p['robot_tasks']:.2f} → {f['robot_tasks']:.2f}, thinking "
+        f"{p['robot_thinking']:.2f} → {f['robot_thinking']:.2f}",
+    )
 
 
-def f_ate_best_at_high_cost(summary: pd.DataFrame) -> list[Case]:
+def f_ate_best_at_high_cost(at: At) -> Judgement:
     """§4.4: with costly collisions (c = 10 on eq. 4.1) an ATE team is the best robot team."""
-    cases = []
-    for layout, order in _cases(summary):
-        robots = _robots(summary, layout, order)
-        if not robots:
-            continue
-        at10 = {k: _line(v)[0] + 10 * _line(v)[1] for k, v in robots.items()}
-        best = min(at10, key=lambda k: (at10[k], k))
-        cases.append(
-            Case(
-                f"{layout}/{order}",
-                best.startswith(("D", "S")),
-                f"best at c = 10: {best} {at10[best]:.2f}",
-            )
-        )
-    return cases
+    robots = at.robots()
+    if not robots:
+        return None
+    at10 = {k: _line(v)[0] + 10 * _line(v)[1] for k, v in robots.items()}
+    best = min(at10, key=lambda k: (at10[k], k))
+    return best.startswith(("D", "S")), f"best at c = 10: {best} {at10[best]:.2f}"
 
 
 FINDINGS: tuple[Finding, ...] = (
     Finding(
-        "human-bound", "None of the robot teams reaches the total time of Human.", f_human_bound
+        "human-bound",
+        "None of the robot teams reaches the total time of Human.",
+        per_case(f_human_bound),
     ),
     Finding(
         "random-c0",
         "With no collision cost (c = 0) Random performs like two humans.",
-        f_random_at_zero,
+        per_case(f_random_at_zero),
     ),
     Finding(
-        "random-steepest", "Random collides most, so raising c hurts it most.", f_random_steepest
+        "random-steepest",
+        "Random collides most, so raising c hurts it most.",
+        per_case(f_random_steepest),
     ),
     Finding(
         "distance-sample",
         "On Sample, Distance outperforms all other robot teams.",
-        f_distance_best_on_sample,
+        per_case(f_distance_best_on_sample),
     ),
     Finding(
         "sample-s-distance",
         "On Sample, S (b_partial) matches Distance at c ≈ 8.5.",
-        f_sample_s_matches_distance,
+        per_case(f_sample_s_matches_distance),
     ),
     Finding(
         "ate-over-distance",
         "Off Sample, Distance is outperformed by the ATE teams once c "
         "is above ≈ 7.5 (random order) or ≈ 1.5 (arranged order).",
-        f_ate_beats_distance_with_cost,
+        per_case(f_ate_beats_distance_with_cost, {_name(t, b): (t, b) for t, b in ATE_GROUPS}),
     ),
     Finding(
         "d-arranged",
         "ATE-POMDP (D) is the more effective team in arranged order.",
-        f_ate_d_arranged,
+        per_case(f_ate_d_arranged),
     ),
     Finding(
-        "s-over-d", "ATE-POMDP (S) outperforms ATE-POMDP (D) in random order.", f_s_beats_d_random
+        "s-over-d",
+        "ATE-POMDP (S) outperforms ATE-POMDP (D) in random order.",
+        per_case(f_s_beats_d_random, BELIEFS),
     ),
     Finding(
         "d-collisions",
         "ATE-POMDP (D) has no collisions under b_partial and fewer than 1 "
         "under b_full in arranged order.",
-        f_ate_d_few_collisions_arranged,
+        per_case(f_ate_d_few_collisions_arranged, BELIEFS),
     ),
     Finding(
         "random-scaling", "Random's collisions grow as the grids grow.", f_random_collisions_grow
@@ -429,11 +395,11 @@ FINDINGS: tuple[Finding, ...] = (
     Finding(
         "full-less-work",
         "Under b_full the ATE robot does less work (fewer tasks) than under b_partial.",
-        f_full_less_work,
+        per_case(f_full_less_work, {_name(t, ""): t for t in ("ate-d", "ate-s")}),
     ),
     Finding(
         "ate-high-cost",
         "With costly collisions an ATE-POMDP team is the best choice.",
-        f_ate_best_at_high_cost,
+        per_case(f_ate_best_at_high_cost),
     ),
 )
