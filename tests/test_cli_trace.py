@@ -71,3 +71,45 @@ def test_solved_policy_indicates_the_true_task(solver_binary, tmp_path, monkeypa
 def test_bad_task_or_k_is_a_usage_error(args, hint):
     result = CliRunner().invoke(cli, ["trace", "sample", "--no-policy", *args])
     assert result.exit_code == 2 and hint in result.output
+
+
+def test_full_model_from_anywhere_keeps_every_start_whose_moves_agree(tmp_path):
+    """Two-Starts, the full model, the belief over both starts: after the person's whole
+    trajectory H1->A the trajectories left are those from a start with the same moves
+    (Appendix B's twins, H1->A and H2->C), found here from the behaviours themselves."""
+    png = tmp_path / "full.png"
+    args = ["trace", "two-starts", "-p", "H1", "-t", "A", "--full", "--anywhere"]
+    result = CliRunner().invoke(cli, [*args, "--no-policy", "--png", str(png)])
+    assert result.exit_code == 0, result.output
+    layout = layouts.load("two-starts")
+    behaviours = learn_behaviours(layout)
+    mine = behaviours.of("H1", "A").labels
+    twins = {
+        f"t{t.perspective}_{t.task}_{len(mine)}"
+        for start in layout.start_names
+        for t in behaviours.from_perspective(start)
+        if t.labels == mine
+    }
+    assert len(twins) == 2
+    assert _supports(result.output)[len(mine) - 1] == twins
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_full_model_from_one_perspective_with_the_policy(solver_binary, tmp_path, monkeypatch):
+    """Sample's full D model from A: one down leaves only A->C, and D names C."""
+    monkeypatch.setenv("ATEPOMDP_CACHE", str(tmp_path / "cache"))
+    args = ["trace", "sample", "-p", "A", "-t", "C", "--full"]
+    result = CliRunner().invoke(cli, [*args, "--pomdp-solve", str(solver_binary)])
+    assert result.exit_code == 0, result.output
+    assert "full model (113 states)" in result.output
+    assert "human_C is right" in result.output
+    assert _supports(result.output)[0] == {"tA_C_1"}
+
+
+@pytest.mark.parametrize(
+    ("args", "hint"),
+    [(["-t", "A", "--anywhere"], "--anywhere"), (["-t", "A", "-p", "Q"], "--perspective")],
+)
+def test_anywhere_needs_full_and_the_perspective_must_exist(args, hint):
+    result = CliRunner().invoke(cli, ["trace", "sample", "--no-policy", *args])
+    assert result.exit_code == 2 and hint in result.output

@@ -6,6 +6,11 @@ solved policy of P's ATE-POMDP (``--no-policy``: it waits until the trajectory e
 solver needed). After each observation it prints the belief's support; ``--png`` draws
 one panel per step with a bar per trajectory state (the dissertation's figures 4.1/4.2).
 ``--location-observations`` builds the model with (move, cell) observations.
+
+``--full`` traces the full ATE-POMDP of every perspective instead (issue 6): the belief
+starts over P's trajectories, or with ``--anywhere`` over every perspective's (the robot
+does not know where the person stands, as after Appendix B's two starts); the PNG then
+has one bar per trajectory, its total belief.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from atepomdp.ate import FullAteModel
 from atepomdp.belief import b_full, b_partial, support
 from atepomdp.cli.options import ate_method_option, layout_argument, pomdp_solve_option
 from atepomdp.stepthrough import Step, stepthrough
@@ -74,6 +80,16 @@ class _WaitUntilDone:
     is_flag=True,
     help="Observe the person's (move, cell after the move), e.g. left_r2c1.",
 )
+@click.option(
+    "--full",
+    is_flag=True,
+    help="Trace the full ATE-POMDP of every perspective (one model for the layout).",
+)
+@click.option(
+    "--anywhere",
+    is_flag=True,
+    help="With --full: the belief starts over every perspective, not only P's.",
+)
 def command(
     layout,
     perspective: str | None,
@@ -86,17 +102,32 @@ def command(
     method: str,
     binary: str | None,
     location_observations: bool,
+    full: bool,
+    anywhere: bool,
 ) -> None:
     """Trace the belief of P's ATE-POMDP while the person does TASK."""
-    from atepomdp.ate import build_ate_model
+    from atepomdp.ate import build_ate_model, build_full_ate_model
     from atepomdp.behaviours import learn_behaviours
 
+    if anywhere and not full:
+        raise click.BadParameter("--anywhere needs --full", param_hint="--anywhere")
     perspective = perspective or layout.start_names[0]
+    if perspective not in layout.perspectives():
+        raise click.BadParameter(
+            f"{perspective!r} is no start or object of {layout.name} "
+            f"(perspectives: {', '.join(layout.perspectives())})",
+            param_hint="--perspective",
+        )
     behaviours = learn_behaviours(layout)
-    model = build_ate_model(
-        behaviours, perspective, variant, location_observations=location_observations
-    )
-    if task not in model.tasks:
+    if full:
+        model = build_full_ate_model(
+            behaviours, variant, location_observations=location_observations
+        )
+    else:
+        model = build_ate_model(
+            behaviours, perspective, variant, location_observations=location_observations
+        )
+    if task not in model.tasks or task == perspective:
         raise click.BadParameter(
             f"{task!r} is not a task from {perspective} (tasks: {', '.join(model.tasks)})",
             param_hint="--task",
@@ -106,21 +137,30 @@ def command(
         raise click.BadParameter(
             f"the trajectory {perspective}->{task} has {length} moves", param_hint="--k"
         )
-    b0 = b_partial(model, k) if belief == "partial" else b_full(model)
+    if full:
+        where = None if anywhere else [perspective]
+        tasks = [t for t in model.tasks if t != perspective]
+        if anywhere:
+            tasks = list(model.tasks)
+        b0 = model.b_partial(k, tasks, where) if belief == "partial" else model.b_full(tasks, where)
+        s0 = model.state(task, k, perspective)
+    else:
+        b0 = b_partial(model, k) if belief == "partial" else b_full(model)
+        s0 = model.state(task, k)
     if policy:
         from atepomdp.simulation.policies import solver_for
 
         chooser = solver_for(method, binary=binary)(model)
     else:
         chooser = _WaitUntilDone()
-    steps = list(
-        stepthrough(model.pomdp, chooser, b0, s0=model.state(task, k), rng=np.random.default_rng(0))
-    )
+    steps = list(stepthrough(model.pomdp, chooser, b0, s0=s0, rng=np.random.default_rng(0)))
     states = model.pomdp.states
     click.echo(
         f"{layout.name}: perspective {perspective}, the person does {task} "
         f"({' '.join(behaviours.of(perspective, task).labels)}), b_{belief}, k = {k}"
         + (", location observations" if location_observations else "")
+        + (f", full model ({len(model.pomdp.states)} states)" if full else "")
+        + (", from every perspective" if anywhere else "")
     )
     click.echo(f"b0: {_shown(b0, states)}")
     for step in steps:
@@ -134,7 +174,10 @@ def command(
             click.echo(f"  {action} is {verdict}")
             break
     if png is not None:
-        _draw(model, b0, steps, png, f"{layout.name} {perspective}->{task}, b_{belief}")
+        title = f"{layout.name} {perspective}->{task}, b_{belief}" + (
+            ", full model" if full else ""
+        )
+        _draw(model, b0, steps, png, title)
         click.echo(f"wrote {png}")
 
 
@@ -159,25 +202,35 @@ def _draw(model, b0: np.ndarray, steps: list[Step], path: Path, title: str) -> N
             break
         beliefs.append(step.bp)
         labels.append(f"after {model.pomdp.observations[step.z]} (t={step.t})")
-    n_states = len(model.pomdp.states) - 1  # the terminal state is never believed here
-    colours = []
     palette = plt.get_cmap("tab10")
-    for i, t in enumerate(model.trajectories):
-        colours += [palette(i % 10)] * (len(t) + 1)
+    per_trajectory = isinstance(model, FullAteModel)
+    if per_trajectory:  # hundreds of states: one bar per trajectory, its total belief
+        names = [f"t{t.perspective}_{t.task}" for t in model.trajectories]
+        groups = np.repeat(np.arange(len(names)), [len(t) + 1 for t in model.trajectories])
+        bars = [
+            np.bincount(groups, weights=b[: len(groups)], minlength=len(names)) for b in beliefs
+        ]
+        colours = [palette(list(model.tasks).index(t.task) % 10) for t in model.trajectories]
+    else:
+        names = model.pomdp.states[:-1]  # the terminal state is never believed here
+        bars = [b[: len(names)] for b in beliefs]
+        colours = []
+        for i, t in enumerate(model.trajectories):
+            colours += [palette(i % 10)] * (len(t) + 1)
     fig, axes = plt.subplots(
         len(beliefs),
         1,
-        figsize=(max(6, 0.32 * n_states), 1.9 * len(beliefs)),
+        figsize=(max(6, 0.32 * len(names)), 1.9 * len(beliefs)),
         sharex=True,
         squeeze=False,
     )
-    for ax, b, label in zip(axes[:, 0], beliefs, labels, strict=True):
-        ax.bar(range(n_states), b[:n_states], color=colours)
+    for ax, heights, label in zip(axes[:, 0], bars, labels, strict=True):
+        ax.bar(range(len(names)), heights, color=colours)
         ax.set_ylim(0, 1.05)
-        ax.set_ylabel("b(s)")
+        ax.set_ylabel("b(trajectory)" if per_trajectory else "b(s)")
         ax.set_title(label, fontsize=9, loc="left")
-    axes[-1, 0].set_xticks(range(n_states))
-    axes[-1, 0].set_xticklabels(model.pomdp.states[:n_states], rotation=90, fontsize=7)
+    axes[-1, 0].set_xticks(range(len(names)))
+    axes[-1, 0].set_xticklabels(names, rotation=90, fontsize=7)
     fig.suptitle(title)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
