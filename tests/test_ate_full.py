@@ -1,7 +1,9 @@
 """The full single ATE-POMDP (issue 6): its sizes on every layout from the layout's geometry,
 its names, state map and T/O/R semantics on Sample, the file round trip, the `--full` build,
-and the solved Sample (and 6x6) models' values at the run-time beliefs against an
-expectimax written here.
+and the solved Sample (and 6x6) models' values against an expectimax written here: the D
+model at b_full / b_partial of every task set, and the D model and the S models of several
+remaining-task sets (the full set among them) as `FullAtePolicies` builds and solves them,
+at the beliefs a full robot starts from (`full_runtime_beliefs`).
 
 Trajectory lengths come from the layout alone: the grids have no walls, so a learned
 trajectory is a shortest path (Manhattan distance) plus `collect`.
@@ -24,6 +26,7 @@ from atepomdp.behaviours import Behaviours, learn_behaviours
 from atepomdp.cli import main
 from atepomdp.gridworld import manhattan
 from atepomdp.pomdpfile import format_pomdp, parse_pomdp, read_pomdp
+from atepomdp.simulation.policies import FullAtePolicies, full_runtime_beliefs, grid
 from atepomdp.solver.pomdpsolve import PomdpSolve
 
 
@@ -287,3 +290,45 @@ def test_seeded_grid_values_equal_expectimax(name: str, solver_binary: Path) -> 
     point = np.zeros(p.n_states)
     point[m.state("A", 1, "H")] = 1.0
     assert brute(point, m.horizon) == pytest.approx(100.0)
+
+
+#: S's remaining-task sets per layout (None: every task); D has one model for all of them
+S_TASK_SETS = {
+    "sample": [None, ("B", "C", "D"), ("A", "C"), ("D",)],
+    "6x6": [None, ("B", "C", "D", "E"), ("A", "C", "E"), ("B", "D"), ("C",)],
+}
+
+
+@pytest.mark.parametrize("name", ["sample", "6x6"])
+@pytest.mark.parametrize("variant", ["D", "S"])
+def test_bank_values_at_the_robots_start_beliefs_equal_expectimax(
+    name: str, variant: str, solver_binary: Path
+) -> None:
+    """The full models a `FullAtePolicies` bank builds and grid-solves (D: one; S: one per
+    remaining-task set), each valued at every belief in `full_runtime_beliefs` (where the
+    full robot starts): the expectimax value there (to 1e-6)."""
+    bank = FullAtePolicies(
+        behaviours(name), variant, solve=grid(cache=False, binary=str(solver_binary))
+    )
+    task_sets = S_TASK_SETS[name] if variant == "S" else [None]
+    for tasks in task_sets:
+        m, policy = bank.get(tasks)
+        built = build_full_ate_model(behaviours(name), variant, tasks=tasks)
+        assert format_pomdp(m.pomdp) == format_pomdp(built.pomdp)
+        assert m.pomdp.discount == 1.0  # the expectimax below is undiscounted
+        beliefs = full_runtime_beliefs(m)
+        assert len(beliefs) > 0
+        brute = Expectimax(m.pomdp.T, m.pomdp.O, m.pomdp.R)
+        for i, (b, v) in enumerate(zip(beliefs, policy.value(beliefs), strict=True)):
+            truth = brute(b, m.horizon)
+            where = [m.pomdp.states[s] for s in np.flatnonzero(b)]
+            assert abs(v - truth) <= 1e-6 * max(1.0, abs(truth)), (
+                f"{variant} {tasks} belief {i} over {where}: {v} vs {truth}"
+            )
+        if variant == "S" and tasks is None:
+            # certain the person is heading from H to A: assist B at once, 100 plus B's
+            # rank bonus (second by name of n tasks: n - 1); waiting only costs
+            point = np.zeros(m.pomdp.n_states)
+            point[m.state("A", 1, "H")] = 1.0
+            assert brute(point, m.horizon) == pytest.approx(100.0 + len(m.tasks) - 1)
+    assert len(bank) == len(task_sets)
