@@ -185,3 +185,47 @@ def test_no_resets_while_the_person_keeps_to_the_models(name: str) -> None:
                     for _, episode in frame.groupby("episode"):
                         done = sorted(t for c in episode["completed"] if c for t in c.split(","))
                         assert done == layout.tasks, label
+
+
+@pytest.mark.parametrize("name", ["5x5c", "6x6"])
+def test_every_initial_belief_is_a_grid_seed_on_larger_layouts(name: str, monkeypatch) -> None:
+    """Whatever the phase (start, on the way, at an end, past it, after a collision), the
+    robot starts only from beliefs `full_runtime_beliefs` seeds the grid with, so the
+    solved policy is exact where it is used (Sample is checked with solved policies in
+    test_simulation_full.py)."""
+    from atepomdp.simulation.policies import full_runtime_beliefs
+    from atepomdp.simulation.teammates import FullAteRobot
+
+    started: list[tuple[FullAteModel, np.ndarray]] = []
+    for method in ("_believe", "_watch_the_way"):
+        real = getattr(FullAteRobot, method)
+
+        def recording(self, *args, real=real):
+            """Record every initial belief the robot sets."""
+            ok = real(self, *args)
+            if ok:
+                started.append((self.full, self.b.copy()))
+            return ok
+
+        monkeypatch.setattr(FullAteRobot, method, recording)
+    layout = layouts.load(name)
+    behaviours = learn_behaviours(layout)
+    for level in (1.0, 0.5):
+        banks = {v: CertaintyBank(behaviours, v, level) for v in ("D", "S")}
+        for team, order in CASES:
+            for belief in ("partial", "full"):
+                simulate(
+                    layout,
+                    team=team,
+                    belief=belief,
+                    order=order,
+                    episodes=4,
+                    seed=3,
+                    behaviours=behaviours,
+                    policies=lambda key, banks=banks: banks[key[0]],
+                )
+    assert len(started) > 50
+    seeds: dict[int, np.ndarray] = {}
+    for model, b in started:
+        rows = seeds.setdefault(id(model), full_runtime_beliefs(model))
+        assert np.isclose(rows, b, atol=1e-12).all(axis=1).any()
