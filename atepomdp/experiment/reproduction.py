@@ -30,9 +30,10 @@ from atepomdp.solver.files import write_atomic
 
 STUDY_LAYOUTS: tuple[str, ...] = ("two-starts",)  # studied besides the plan's layouts
 # the location study's full-model robot only where its full model has at most this many
-# states: 7x7's (281 states, |Z| 6 -> 71 with locations) grid solve alone ran past 5
-# minutes on this machine, twice the cold run's whole solving stage
-STUDY_FULL_MAX_STATES = 200
+# states: every layout's, 7x7's (281 states, |Z| 6 -> 71 with locations) the largest; its
+# grid solve with locations takes ~1.2 s since the sparse grid backups (316 s before,
+# scripts/bench_grid.py), and its share of the study ~3.5 s cold; larger ones are untimed
+STUDY_FULL_MAX_STATES = 300
 
 Progress = Callable[[str, int], Callable[[Configuration, bool], None]]
 """progress(stage, total) -> on_done(config, cached), called once per stage."""
@@ -147,9 +148,9 @@ def run_reproduction(
         left_out = [n for n in layouts if len(study_configurations(n)) < 3]
         note = (
             f"The full-model robot (ate-d-full) is left out of the study on {', '.join(left_out)}: "
-            f"its full model has more than {STUDY_FULL_MAX_STATES} states, and the grid solve "
-            "of 7x7's with location observations (281 states, |Z| 6 → 71) alone ran past "
-            "5 minutes on this machine, which the cold run's 10-minute target cannot hold."
+            f"its full model has more than {STUDY_FULL_MAX_STATES} states, beyond the largest "
+            "whose grid solve with location observations was timed to fit the cold run's "
+            "10-minute target (7x7's: 281 states, |Z| 6 → 71, about a second)."
             if left_out
             else ""
         )
