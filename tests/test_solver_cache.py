@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from atepomdp.errors import AtepomdpError
 from atepomdp.solver.cache import SolutionCache, default_root
-from atepomdp.solver.pomdpsolve import PomdpSolve
+from atepomdp.solver.pomdpsolve import PomdpSolve, SolverTimeLimit
 
 FAKE = """#!{python}
 import os, shutil, sys
@@ -112,6 +113,29 @@ def test_time_limited_runs_are_not_kept(
     solver = PomdpSolve(binary=fake, cache=store, time_limit=5)
     assert solver.solve(model(reference_dir)).time_limited
     solver.solve(model(reference_dir))
+    assert runs(fake) == 2
+
+
+def test_a_time_limited_run_need_not_be_read(
+    fake: Path, reference_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """keep_time_limited=False: the run's partial result is not read (here it could not
+    be: the fake writes a file no reader accepts) and nothing is cached."""
+    monkeypatch.setenv(
+        "FAKE_SAY",
+        "[Time limit of 5 secs. reached: the solution is that of the last finished epoch, 1.]",
+    )
+    garbage = tmp_path / "garbage.alpha"
+    garbage.write_text("not an alpha file\n")
+    monkeypatch.setenv("FAKE_ALPHA", str(garbage))
+    store = tmp_path / "cache"
+    solver = PomdpSolve(binary=fake, cache=store, time_limit=5)
+    with pytest.raises(SolverTimeLimit, match="5 s time limit") as caught:
+        solver.solve(model(reference_dir), keep_time_limited=False)
+    assert caught.value.wall_time >= 0
+    with pytest.raises(AtepomdpError) as read:  # kept, it is read and refused
+        solver.solve(model(reference_dir))
+    assert not isinstance(read.value, SolverTimeLimit)
     assert runs(fake) == 2
 
 

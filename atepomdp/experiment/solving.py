@@ -36,7 +36,13 @@ from atepomdp.policy import AlphaVectorPolicy
 from atepomdp.pomdpfile import format_pomdp, write_pomdp
 from atepomdp.solver.cache import binary_identity
 from atepomdp.solver.files import write_atomic
-from atepomdp.solver.pomdpsolve import PomdpSolve, Solution, SolverError, find_binary
+from atepomdp.solver.pomdpsolve import (
+    PomdpSolve,
+    Solution,
+    SolverError,
+    SolverTimeLimit,
+    find_binary,
+)
 
 EXACT_BUDGET_SECONDS = 10.0  # per model; beyond it the grid method is used
 FULL_EXACT_BUDGET_SECONDS = 2.0  # per full model (issue 6): at most the budget above
@@ -194,12 +200,15 @@ class Solver:
             time_limit=self.exact_budget(model) or self.budget,
         )
 
-    def run(self, model: AnyModel, method: str | None = None) -> Solution:
+    def run(
+        self, model: AnyModel, method: str | None = None, keep_time_limited: bool = True
+    ) -> Solution:
         """Solve (or fetch) one model with its chosen method (incprune unless told, or
-        grid for a model whose exact budget is none)."""
+        grid for a model whose exact budget is none); ``keep_time_limited=False`` raises
+        `SolverTimeLimit` for an exact attempt that ran out of its budget."""
         default = "incprune" if self.exact_budget(model) is not None else "grid"
         chosen = method or self.methods.get(spec_of(model).name, default)
-        return self.options(model, chosen).solve(model.pomdp)
+        return self.options(model, chosen).solve(model.pomdp, keep_time_limited=keep_time_limited)
 
     def solve(self, model: AnyModel) -> AlphaVectorPolicy:
         """The policy bank's `solve(model) -> policy`."""
@@ -246,17 +255,23 @@ def solve_model(
     budget = solver.exact_budget(model)
     method = known or ("incprune" if budget is not None else "grid")
     failed = ""
+    out_of_time = False
     try:
-        solution = solver.run(model, method)
+        # an exact attempt that runs out of time is not read: on 7x7 its last epoch is a
+        # gigabyte of vectors that took three times the budget to parse, then was dropped
+        solution = solver.run(model, method, keep_time_limited=False)
+    except SolverTimeLimit:
+        out_of_time = True
     except SolverError as exc:  # e.g. stopped at the deadline in the middle of an epoch
         if method != "incprune":
             raise
         failed = str(exc).splitlines()[0]
-    exact = f"{solution.wall_time:.3f}" if method == "incprune" and not failed else ""
-    if method == "incprune" and (failed or solution.time_limited):
+    if method == "incprune" and (failed or out_of_time or solution.time_limited):
         method = "grid"
         solution = solver.run(model, "grid")
-    if method == "grid":  # what became of the exact attempt
+    if method == "incprune":
+        exact = f"{solution.wall_time:.3f}"
+    else:  # what became of the exact attempt
         if budget is None:
             exact = f"not tried (> {FULL_EXACT_MAX_STATES} states)"
         else:

@@ -88,6 +88,18 @@ class SolverOptionError(SolverError):
     """An option pomdp-solve would not accept (unknown name, bad value)."""
 
 
+class SolverTimeLimit(SolverError):
+    """The run stopped at its time limit and the caller did not want the partial result
+    (``solve(..., keep_time_limited=False)``): its files were not read. ``wall_time``: how
+    long the run took."""
+
+    def __init__(
+        self, message: str, *, wall_time: float, stdout: str = "", stderr: str = ""
+    ) -> None:
+        self.wall_time = wall_time
+        super().__init__(message, returncode=0, stdout=stdout, stderr=stderr)
+
+
 @dataclass(frozen=True)
 class EpochStat:
     """One `Epoch: N...V vectors in T secs.` line of the solver's progress."""
@@ -400,8 +412,14 @@ class PomdpSolve:
         self,
         model: TabularPOMDP | str | os.PathLike[str],
         progress: Callable[[EpochStat], None] | None = None,
+        keep_time_limited: bool = True,
     ) -> Solution:
-        """Solve a TabularPOMDP or a `.POMDP` file; `progress` is called after each epoch."""
+        """Solve a TabularPOMDP or a `.POMDP` file; `progress` is called after each epoch.
+
+        ``keep_time_limited=False``: a run stopped by its time limit raises
+        `SolverTimeLimit` instead of reading its last finished epoch, which for a large
+        exact set can be a gigabyte of text nobody will use.
+        """
         binary = find_binary(self.binary)
         text, display, names = _model_input(model)
         if "fg_beliefs" in self.options:
@@ -414,7 +432,7 @@ class PomdpSolve:
             entry = self.cache.get(key)
             if entry is not None:
                 return self._solution(entry.files, entry.meta, names, str(binary), cached=True)
-        files, meta = self._run(binary, inputs, display, progress)
+        files, meta = self._run(binary, inputs, display, progress, keep_time_limited)
         solution = self._solution(files, meta, names, str(binary), cached=False)
         if key is not None and self.cache is not None and not solution.time_limited:
             self.cache.put(key, files, meta)
@@ -469,8 +487,10 @@ class PomdpSolve:
         inputs: Mapping[str, str],
         display: str,
         progress: Callable[[EpochStat], None] | None,
+        keep_time_limited: bool = True,
     ) -> tuple[dict[str, str], dict]:
-        """Run the binary in a temporary folder; the output files' text and the run's facts."""
+        """Run the binary in a temporary folder; the output files' text and the run's facts
+        (`SolverTimeLimit` for a time-limited run the caller does not keep)."""
         args = self.arguments()
         with tempfile.TemporaryDirectory(prefix="atepomdp-solve-") as folder:
             work = Path(folder)
@@ -491,6 +511,16 @@ class PomdpSolve:
                     f"pomdp-solve did not stop within {run.deadline:.0f} s of its "
                     f"{self.options['time_limit']} s time limit and was killed",
                     returncode=run.returncode,
+                    stdout=stdout,
+                    stderr=stderr,
+                )
+            limited = run.interrupted or any(_TIME_LIMIT.search(line) for line in run.lines)
+            limited = limited and "time_limit" in self.options
+            if limited and run.returncode == 0 and not keep_time_limited:
+                raise SolverTimeLimit(
+                    f"pomdp-solve stopped at its {self.options.get('time_limit'):g} s time limit "
+                    f"after {run.wall_time:.1f} s; its last finished epoch was not read",
+                    wall_time=run.wall_time,
                     stdout=stdout,
                     stderr=stderr,
                 )
