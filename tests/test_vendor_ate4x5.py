@@ -3,8 +3,8 @@ original is wrong: the exact parsimonious sets have 5, 84 and 1284 vectors at ho
 1-3 (shared/reference/TIMINGS.md), horizons 1 and 2 equal an independent exact solver's
 value functions (reference/out/ate4x5-exact; its horizon-2 file is for gamma = 0.99, see
 below), and horizons 2 and 3 equal a brute-force expectimax written here. Also
--time_limit (on 4x3.95, between and inside epochs), the memory budget's message and the
-grid seeded by -fg_beliefs."""
+-time_limit (on 4x3.95, between and inside epochs), the memory budget's message (exact
+sets and the grid's column copy) and the grid seeded by -fg_beliefs."""
 
 from __future__ import annotations
 
@@ -171,6 +171,36 @@ def test_memory_limit_is_named(solver_binary_asan: Path, tmp_path: Path) -> None
         assert text in proc.stderr
     assert f"-horizon {int(match.group(1)) - 1}" in proc.stderr
     assert "Sanitizer" not in proc.stderr and not (tmp_path / "m.alpha").exists()
+
+
+def test_grid_column_copy_counts_against_memory(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """Each grid epoch copies the previous set by columns (8 bytes a value): that copy is
+    held to the memory budget too. With 0.001 MB (1048 bytes, 11 vectors of 11 states) the
+    first epoch whose previous set holds 12 or more vectors stops with exit 1 and the
+    budget's message; every earlier one had a previous set that fit."""
+    pomdp = _reference() / "problems" / "4x3.95.POMDP"
+    argv = [str(solver_binary_asan), "-pomdp", str(pomdp), "-o", str(tmp_path / "g")]
+    argv += ["-method", "grid", "-fg_type", "search", "-fg_points", "300", "-horizon", "30"]
+    env = {**os.environ, "ATEPOMDP_SOLVE_MEMORY_MB": "0.001"}
+    proc = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    limit = 0.001 * 2**20
+    initial = re.search(r"Initial policy has (\d+) vectors", proc.stdout)
+    assert initial, proc.stdout
+    sizes = [int(initial.group(1))]  # the previous set of each epoch, from epoch 1 on
+    sizes += [int(v) for v in re.findall(r"Epoch: \d+\.\.\.(\d+) vectors", proc.stdout)]
+    assert all(size * 11 * 8 <= limit for size in sizes[:-1]), sizes
+    assert sizes[-1] * 11 * 8 > limit, sizes
+    failed = len(sizes)  # the epoch after the last one printed
+    expected = (
+        f"epoch {failed} failed: the column copy of the previous set would hold "
+        f"{sizes[-1]} vectors of 11 states"
+    )
+    assert expected in proc.stderr, proc.stderr
+    for text in ("memory limit of 0.001 MB", "ATEPOMDP_SOLVE_MEMORY_MB", f"-horizon {failed - 1}"):
+        assert text in proc.stderr
+    assert "-fg_points" in proc.stderr and "-method grid" not in proc.stderr
+    assert "Sanitizer" not in proc.stderr and not (tmp_path / "g.alpha").exists()
 
 
 def test_grid_is_exact_at_seeded_beliefs(
