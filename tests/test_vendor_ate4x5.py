@@ -155,6 +155,29 @@ def test_time_limit_abandons_a_long_epoch(solver_binary_asan: Path, tmp_path: Pa
     assert_same_values(written, read_alpha(tmp_path / f"t.alpha{last}"), f"epoch {last}")
 
 
+def test_time_limit_output_none_writes_nothing(solver_binary_asan: Path, tmp_path: Path) -> None:
+    """-time_limit_output none: a run stopped by its time limit (on 4x3.95 a 1 s limit
+    falls inside an epoch, as above) says so, writes no .alpha / .pg and exits 0; a run
+    that finishes writes the same files as without the option."""
+    pomdp = _reference() / "problems" / "4x3.95.POMDP"
+    argv = [str(solver_binary_asan), "-pomdp", str(pomdp), "-o", str(tmp_path / "t")]
+    argv += ["-time_limit", "1", "-time_limit_output", "none"]
+    proc, _ = run_solver(argv, tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "[Time limit of 1 secs. reached inside epoch" in proc.stdout, proc.stdout
+    assert "[-time_limit_output none: no solution files written.]" in proc.stdout
+    assert "Solution found" not in proc.stdout
+    assert not (tmp_path / "t.alpha").exists() and not (tmp_path / "t.pg").exists()
+    assert "Sanitizer" not in proc.stderr
+    finished = [str(solver_binary_asan), "-pomdp", str(pomdp), "-o", str(tmp_path / "f")]
+    proc, _ = run_solver([*finished, "-horizon", "3", "-time_limit_output", "none"], tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    plain, _ = run_solver([*finished[:-1], str(tmp_path / "p"), "-horizon", "3"], tmp_path)
+    assert plain.returncode == 0, plain.stderr
+    for suffix in ("alpha", "pg"):
+        assert (tmp_path / f"f.{suffix}").read_bytes() == (tmp_path / f"p.{suffix}").read_bytes()
+
+
 def test_memory_limit_is_named(solver_binary_asan: Path, tmp_path: Path) -> None:
     """A set over the memory budget stops the run with exit 1 and a message naming the
     limit, the set's size and the alternatives, not a crash."""
