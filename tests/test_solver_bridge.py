@@ -27,6 +27,7 @@ from atepomdp.solver.pomdpsolve import (
     PomdpSolve,
     SolverError,
     SolverOptionError,
+    SolverTimeLimit,
     find_binary,
     parse_epochs,
 )
@@ -227,6 +228,44 @@ def test_fg_beliefs_refused_for_the_original(fake: Path, reference_dir: Path) ->
     with pytest.raises(SolverOptionError, match="extension"):
         PomdpSolve("grid", binary=fake, fg_beliefs=[[0.5, 0.5]]).solve(tiger_file(reference_dir))
     assert all("-h" in c["args"] for c in calls(fake))  # never ran a solve
+
+
+@pytest.mark.parametrize("has_it", [True, False])
+def test_time_limit_output_none_only_for_a_binary_that_has_it(
+    fake: Path, reference_dir: Path, monkeypatch: pytest.MonkeyPatch, has_it: bool
+) -> None:
+    """keep_time_limited=False with a time limit passes `-time_limit_output none` to a
+    binary whose -h lists it, never to one that lacks it (the original); other runs never
+    get it, and their command line (the cache key's view) is as before."""
+    help_text = "-time_limit_output last|none" if has_it else "Usage: pomdp-solve -pomdp FILE"
+    monkeypatch.setenv("FAKE_HELP", help_text)
+    pomdpsolve._HELP_CACHE.clear()
+    solver = PomdpSolve(binary=fake, time_limit=5)
+    solver.solve(tiger_file(reference_dir), keep_time_limited=False)
+    solver.solve(tiger_file(reference_dir))
+    PomdpSolve(binary=fake).solve(tiger_file(reference_dir), keep_time_limited=False)
+    runs = [c["args"] for c in calls(fake) if "-h" not in c["args"]]
+    assert len(runs) == 3
+    assert runs[0] == ([*solver.arguments(), "-time_limit_output", "none"] if has_it else runs[1])
+    assert runs[1] == solver.arguments() and "-time_limit_output" not in runs[1]
+    assert "-time_limit_output" not in runs[2]
+
+
+def test_vendored_time_limited_run_without_files_is_a_time_limit(
+    solver_binary: Path, reference_dir: Path
+) -> None:
+    """With the real binary on 4x3.95 (its sets grow without end, so 0.3 s always runs
+    out): keep_time_limited=False makes it write nothing, and that is still reported as
+    SolverTimeLimit, not as a run that wrote no .alpha; kept, the same run is read."""
+    pomdp = reference_dir / "problems" / "4x3.95.POMDP"
+    solver = PomdpSolve(binary=solver_binary, time_limit=0.3)
+    with pytest.raises(SolverTimeLimit, match=r"0\.3 s time limit") as caught:
+        solver.solve(pomdp, keep_time_limited=False)
+    assert "time_limit_output = none" in caught.value.stdout
+    assert "[-time_limit_output none: no solution files written.]" in caught.value.stdout
+    kept = solver.solve(pomdp)
+    assert kept.time_limited and kept.n_vectors > 0
+    assert "time_limit_output = last" in kept.stdout and "Solution found" in kept.stdout
 
 
 def test_fg_beliefs_of_the_wrong_size(fake: Path, reference_dir: Path) -> None:

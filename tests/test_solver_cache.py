@@ -16,6 +16,8 @@ from atepomdp.solver.pomdpsolve import PomdpSolve, SolverTimeLimit
 
 FAKE = """#!{python}
 import os, shutil, sys
+if sys.argv[1:] == ["-h"]:  # the bridge asking for its options: no run
+    sys.exit(print("Usage: fake-pomdp-solve -pomdp FILE"))
 with open(os.environ["FAKE_COUNT"], "a") as count:
     count.write("run\\n")
 opts = dict(zip(sys.argv[1::2], sys.argv[2::2]))

@@ -6,7 +6,8 @@ POMDPs.jl. Every run happens in a fresh temporary folder with short file names (
 long or odd paths never reach the C program. The binary is the vendored build unless
 `binary=` or `ATEPOMDP_POMDP_SOLVE` names another; the original pomdp-solve 5.x works too:
 it ignores options it does not know and exits 0 on some failures, so success is judged by
-the `.alpha` it leaves, and the one option it lacks (`-fg_beliefs`) is refused up front.
+the `.alpha` it leaves, and the one option it lacks (`-fg_beliefs`) is refused up front;
+`-time_limit_output none` (ours too) is passed only to a binary whose -h lists it.
 """
 
 from __future__ import annotations
@@ -69,6 +70,7 @@ _VECTORS = re.compile(
 )
 _TIME_LIMIT = re.compile(r"time limit", re.IGNORECASE)  # not the header's `time_limit = 0`
 _HAS_FG_BELIEFS = re.compile(r"(?<![\w-])-fg_beliefs\b")  # in the binary's -h text
+_HAS_TIME_LIMIT_OUTPUT = re.compile(r"(?<![\w-])-time_limit_output\b")  # the same
 _CONVERGED = re.compile(r"\bconverged\b", re.IGNORECASE)
 
 
@@ -418,7 +420,8 @@ class PomdpSolve:
 
         ``keep_time_limited=False``: a run stopped by its time limit raises
         `SolverTimeLimit` instead of reading its last finished epoch, which for a large
-        exact set can be a gigabyte of text nobody will use.
+        exact set can be a gigabyte of text nobody will use; a binary that has
+        `-time_limit_output` (ours) is told not to write it at all.
         """
         binary = find_binary(self.binary)
         text, display, names = _model_input(model)
@@ -451,6 +454,14 @@ class PomdpSolve:
                 f"option 'fg_beliefs' is an atepomdp extension that {binary} does not have "
                 "(the original pomdp-solve ignores it silently); use the vendored solver"
             )
+
+    @staticmethod
+    def _discard_time_limited(binary: Path) -> list[str]:
+        """`-time_limit_output none` when the binary lists it in its -h (ours does, the
+        original lacks it): a time-limited run then writes no files nobody will read."""
+        if _HAS_TIME_LIMIT_OUTPUT.search(binary_help(binary)):
+            return ["-time_limit_output", "none"]
+        return []
 
     def _extra_inputs(self) -> dict[str, str]:
         """The auxiliary input files of the options, by their run-folder names."""
@@ -492,6 +503,8 @@ class PomdpSolve:
         """Run the binary in a temporary folder; the output files' text and the run's facts
         (`SolverTimeLimit` for a time-limited run the caller does not keep)."""
         args = self.arguments()
+        if not keep_time_limited and "time_limit" in self.options:
+            args += self._discard_time_limited(binary)
         with tempfile.TemporaryDirectory(prefix="atepomdp-solve-") as folder:
             work = Path(folder)
             for name, content in inputs.items():
