@@ -158,33 +158,40 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("name", ["sample", "5x5a", "5x5b", "5x5c", "6x6", "7x7", "two-starts"])
-def test_no_resets_while_the_person_keeps_to_the_models(name: str) -> None:
-    """Every layout, both beliefs, collision costs 1 and 3, sure and unsure policies:
-    every task is done once and the robot never meets an observation it cannot explain."""
+def certainty_runs(name: str, episodes: int, seed: int, costs: tuple[int, ...] = (1,)):
+    """Simulate every full team, order, belief, collision cost and certainty level on one
+    layout with `CertaintyBank`s; yields (label, layout, frame) per run."""
     layout = layouts.load(name)
     behaviours = learn_behaviours(layout)
     for level in (1.0, 0.5):
         banks = {v: CertaintyBank(behaviours, v, level) for v in ("D", "S")}
         for team, order in CASES:
             for belief in ("partial", "full"):
-                for cost in (1, 3):
+                for cost in costs:
                     frame = simulate(
                         layout,
                         team=team,
                         belief=belief,
                         order=order,
-                        episodes=6,
-                        seed=11,
+                        episodes=episodes,
+                        seed=seed,
                         collision_cost=cost,
                         behaviours=behaviours,
                         policies=lambda key, banks=banks: banks[key[0]],
                     )
                     label = f"{name} {team} {order} {belief} c={cost} level={level}"
-                    assert (frame["resets"] == 0).all(), label
-                    for _, episode in frame.groupby("episode"):
-                        done = sorted(t for c in episode["completed"] if c for t in c.split(","))
-                        assert done == layout.tasks, label
+                    yield label, layout, frame
+
+
+@pytest.mark.parametrize("name", ["sample", "5x5a", "5x5b", "5x5c", "6x6", "7x7", "two-starts"])
+def test_no_resets_while_the_person_keeps_to_the_models(name: str) -> None:
+    """Every layout, both beliefs, collision costs 1 and 3, sure and unsure policies:
+    every task is done once and the robot never meets an observation it cannot explain."""
+    for label, layout, frame in certainty_runs(name, episodes=6, seed=11, costs=(1, 3)):
+        assert (frame["resets"] == 0).all(), label
+        for _, episode in frame.groupby("episode"):
+            done = sorted(t for c in episode["completed"] if c for t in c.split(","))
+            assert done == layout.tasks, label
 
 
 @pytest.mark.parametrize("name", ["5x5c", "6x6"])
@@ -208,22 +215,7 @@ def test_every_initial_belief_is_a_grid_seed_on_larger_layouts(name: str, monkey
             return ok
 
         monkeypatch.setattr(FullAteRobot, method, recording)
-    layout = layouts.load(name)
-    behaviours = learn_behaviours(layout)
-    for level in (1.0, 0.5):
-        banks = {v: CertaintyBank(behaviours, v, level) for v in ("D", "S")}
-        for team, order in CASES:
-            for belief in ("partial", "full"):
-                simulate(
-                    layout,
-                    team=team,
-                    belief=belief,
-                    order=order,
-                    episodes=4,
-                    seed=3,
-                    behaviours=behaviours,
-                    policies=lambda key, banks=banks: banks[key[0]],
-                )
+    assert len(list(certainty_runs(name, episodes=4, seed=3))) == 2 * len(CASES) * 2
     assert len(started) > 50
     seeds: dict[int, np.ndarray] = {}
     for model, b in started:
