@@ -14,21 +14,9 @@ import hashlib
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from atepomdp.simulation.hrc import ATE_TEAMS, BELIEFS, FULL_TEAMS, ORDERS, TEAMS
+
 LAYOUTS: tuple[str, ...] = ("sample", "5x5a", "5x5b", "5x5c", "6x6", "7x7")
-ORDERS: tuple[str, ...] = ("random", "arranged")
-TEAMS: tuple[str, ...] = (
-    "none",
-    "human",
-    "random",
-    "distance",
-    "ate-d",
-    "ate-s",
-    "ate-d-full",
-    "ate-s-full",
-)
-BELIEFS: tuple[str, ...] = ("partial", "full")
-ATE_TEAMS = frozenset({"ate-d", "ate-s", "ate-d-full", "ate-s-full"})
-FULL_TEAMS = frozenset({"ate-d-full", "ate-s-full"})  # one model of every perspective
 ROBOT_TEAMS = frozenset({"random", "distance"}) | ATE_TEAMS
 S_TEAMS = frozenset({"ate-s", "ate-s-full"})  # random order only (dissertation §4.1.2)
 
