@@ -20,6 +20,7 @@ from atepomdp.behaviours import learn_behaviours
 from atepomdp.gridworld import manhattan
 from atepomdp.simulation import SimulationError, simulate, summary
 from atepomdp.simulation.hrc import make_team, run_episode
+from atepomdp.simulation.studies import true_task
 from atepomdp.simulation.world import World
 
 PLAIN_TEAMS = ("none", "human", "random", "distance")
@@ -167,16 +168,6 @@ def test_distance_robot_infers_only_from_shrinking_distances(sample):
         assert sorted(done) == layout.tasks
 
 
-def _person_task_before(events, t):
-    """The human's latest claim made before step t (what it is or was just doing)."""
-    claims = [
-        task
-        for (when, who, kind, task) in events
-        if who == "human" and kind == "claim" and when < t
-    ]
-    return claims[-1] if claims else None
-
-
 @pytest.mark.parametrize("belief", ["partial", "full"])
 @pytest.mark.parametrize("order", ["random", "arranged"])
 def test_d_robot_that_indicates_only_when_certain_is_never_wrong(sample, belief, order):
@@ -193,7 +184,7 @@ def test_d_robot_that_indicates_only_when_certain_is_never_wrong(sample, belief,
         for t, task, _, mass, seen in robot.indications:
             assert mass == pytest.approx(1.0)
             if seen:  # (a belief restricted to one task is certain before any observation)
-                assert task == _person_task_before(world.events, t)
+                assert task == true_task(world, "human", t)
         # a collision can only be a race: the person claimed that task in the same step
         for t, _who, kind, task in world.events:
             if kind == "collision" and order == "random" and belief == "partial":

@@ -18,6 +18,7 @@ from atepomdp.behaviours import learn_behaviours
 from atepomdp.simulation import simulate
 from atepomdp.simulation.hrc import make_team, run_episode
 from atepomdp.simulation.policies import AtePolicies, grid, incprune, runtime_beliefs
+from atepomdp.simulation.studies import true_task
 from atepomdp.simulation.world import World
 
 
@@ -50,15 +51,6 @@ def _episode(sample, banks, team_name, belief, order, episode, seed=0):
     return world, team[1], rows
 
 
-def _person_task_before(events, t):
-    claims = [
-        task
-        for (when, who, kind, task) in events
-        if who == "human" and kind == "claim" and when < t
-    ]
-    return claims[-1] if claims else None
-
-
 @pytest.mark.parametrize("order", ["random", "arranged"])
 def test_d_partial_indicates_only_when_certain_and_is_never_wrong(sample, banks, order):
     layout, _ = sample
@@ -69,7 +61,7 @@ def test_d_partial_indicates_only_when_certain_and_is_never_wrong(sample, banks,
         for t, task, _, mass, seen in robot.indications:
             assert mass == pytest.approx(1.0)  # SPEC §5: with the defaults D indicates when certain
             if seen:
-                assert task == _person_task_before(world.events, t)
+                assert task == true_task(world, "human", t)
         # certain indications plus the idle rule for the last task: it never collides
         assert not [event for event in world.events if event[2] == "collision"]
 

@@ -19,6 +19,7 @@ from atepomdp.gridworld import step
 from atepomdp.simulation import SimulationError, hrc, simulate
 from atepomdp.simulation.hrc import make_team, run_episode
 from atepomdp.simulation.policies import FullAtePolicies, full_runtime_beliefs, grid
+from atepomdp.simulation.studies import true_task
 from atepomdp.simulation.teammates import FullAteRobot
 from atepomdp.simulation.world import World
 
@@ -79,16 +80,6 @@ def test_full_teams_complete_every_task_once_without_resets(sample, team, belief
     assert (frame.loc[frame["teammate"] == "robot", "tasks"] > 0).any()
 
 
-def _person_task_before(events, t):
-    """The person's last claim before step t: its true task when the robot indicated."""
-    claims = [
-        task
-        for (when, who, kind, task) in events
-        if who == "human" and kind == "claim" and when < t
-    ]
-    return claims[-1] if claims else None
-
-
 @pytest.mark.parametrize("order", ["random", "arranged"])
 def test_d_full_partial_never_collides_and_is_right_when_certain(sample, order):
     """D with b_partial indicates the person's true task (from the world's claims)."""
@@ -113,7 +104,7 @@ def test_d_full_partial_never_collides_and_is_right_when_certain(sample, order):
         for t, task, _person, mass, seen in robot.indications:
             if mass == pytest.approx(1.0) and seen:
                 certain += 1
-                assert task == _person_task_before(world.events, t)
+                assert task == true_task(world, "human", t)
     assert certain > 0
 
 
