@@ -11,6 +11,7 @@ from pathlib import Path
 
 import click
 
+from atepomdp.cli.options import pomdp_solve_option
 from atepomdp.solver.pomdpsolve import FG_TYPES, METHODS, STOP_CRITERIA, EpochStat, PomdpSolve
 
 
@@ -41,13 +42,7 @@ def _default_prefix(path: Path) -> Path:
     default=None,
     help="Output prefix for PREFIX.alpha / PREFIX.pg (default: FILE without its extension).",
 )
-@click.option(
-    "--pomdp-solve",
-    "binary",
-    type=click.Path(dir_okay=False),
-    default=None,
-    help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else the vendored build).",
-)
+@pomdp_solve_option
 @click.option(
     "--time-limit",
     type=click.FloatRange(min=0, min_open=True),
