@@ -549,21 +549,22 @@ class FullAteRobot(AteRobot):
         narrow = not stages.on_the_way and not stages.beyond
         if narrow and (len(ends) == 1 or (self.variant == "S" and set(ends) <= tasks)):
             return self._believe(view, ordered, ends)
-        if not ordered:
-            return False
-        wide = self.policies.get(ordered)[0].perspectives  # type: ignore[attr-defined]
-        return self._believe(view, ordered, wide)
+        return self._believe_anywhere(view, ordered)
 
     def _reset(self, view: View, why: str) -> None:
         """The person left what it believed: count a reset and widen, without an oracle."""
         self.resets += 1
         tasks = sorted(set(self.world.tasks) - self.own)
-        wide = None
-        if tasks:
-            wide = self.policies.get(tasks)[0].perspectives  # type: ignore[attr-defined]
-        if wide is None or not self._believe(view, tasks, wide):
-            self.b = None
+        self._believe_anywhere(view, tasks)
         self.note = f"reset ({why}): every perspective, tasks {','.join(tasks)}"
+
+    def _believe_anywhere(self, view: View, tasks: list[str]) -> bool:
+        """`_believe` from every perspective of the model of ``tasks``."""
+        if not tasks:
+            self.b = None
+            return False
+        wide = self.policies.get(tasks)[0].perspectives  # type: ignore[attr-defined]
+        return self._believe(view, tasks, wide)
 
     def _believe(self, view: View, tasks: list[str], where: list[str]) -> bool:
         """Set the model and the b_partial / b_full belief over ``tasks`` from ``where``."""
