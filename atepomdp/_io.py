@@ -4,20 +4,42 @@ Each writer makes a temporary file beside the target (`mkstemp`, so two writers 
 share a name), gives it the mode a plain ``open()`` would (0666 less the umask, not
 mkstemp's private 0600), writes and fsyncs it, renames it over the target and fsyncs the
 folder. A reader sees the old file or the whole new one; a crash leaves no half-written
-output, and at worst a hidden ``.NAME.*`` temporary.
+output; a temporary left by a signal is removed (`atepomdp._lifetime`), and only a
+SIGKILL in the middle of a write can leave a hidden ``.NAME.*`` one. A target that is a
+symbolic link is replaced, never written through; a failure is an `OutputError` naming
+the target. `recording()` lists what a block wrote.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
+
+from atepomdp._lifetime import temporary_file
+from atepomdp.errors import OutputError
 
 if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
+
+
+_recorders: list[list[Path]] = []
+
+
+@contextlib.contextmanager
+def recording() -> Iterator[list[Path]]:
+    """Collect the path of every file this process writes inside the block, as given:
+    what a run produced (a results folder's manifest lists them)."""
+    written: list[Path] = []
+    _recorders.append(written)
+    try:
+        yield written
+    finally:
+        _recorders.remove(written)
 
 
 def write_text(path: str | os.PathLike[str], text: str) -> Path:
@@ -56,21 +78,33 @@ def copy_file(source: str | os.PathLike[str], target: str | os.PathLike[str]) ->
 
 
 def _write(path: str | os.PathLike[str], fill: Callable[[IO[bytes]], object]) -> Path:
-    """Write through a temporary file in the target's folder, then rename it into place."""
+    """Write through a temporary file in the target's folder, then rename it into place.
+
+    A target that is a symbolic link is replaced by the file, never written through. A
+    failure is an `OutputError` naming the target, not the temporary.
+    """
     target = Path(path)
     folder = target.parent
-    fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.")
     try:
-        os.fchmod(fd, 0o666 & ~_umask())
-        with os.fdopen(fd, "wb") as handle:
-            fill(handle)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+        fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.")
+    except OSError as exc:
+        raise OutputError(target, exc.strerror or str(exc), exc.errno) from None
+    with temporary_file(temporary):
+        try:
+            os.fchmod(fd, 0o666 & ~_umask())
+            with os.fdopen(fd, "wb") as handle:
+                fill(handle)
+                handle.flush()
+                os.fsync(handle.fileno())
+            os.replace(temporary, target)
+        except BaseException as exc:
+            Path(temporary).unlink(missing_ok=True)
+            if isinstance(exc, OSError) and not isinstance(exc, OutputError):
+                raise OutputError(target, exc.strerror or str(exc), exc.errno) from None
+            raise
     _fsync_folder(folder)
+    for written in _recorders:
+        written.append(target)
     return target
 
 

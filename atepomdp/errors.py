@@ -149,3 +149,35 @@ class ExperimentError(AtepomdpError):
 
 class RenderError(AtepomdpError):
     """A picture that cannot be made or written (a gridworld, a solution's drawing)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """The program was asked to end by a signal (SIGTERM, SIGHUP): it unwinds like Ctrl-C,
+    cleaning up as it goes, and exits with 128 + the signal's number."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+        super().__init__(f"ended by signal {signum}")
+
+
+class CacheWarning(UserWarning):
+    """The solution cache could not be used as asked: a damaged entry (solved again) or a
+    folder that cannot be written (the result is kept without it)."""
+
+
+class OutputError(AtepomdpError, OSError):
+    """An output file that cannot be written (a full disk, a read-only folder, a folder
+    in the way): names the file, never the temporary it was written through."""
+
+    def __init__(self, path: object, reason: str, errno: int | None = None) -> None:
+        self.path = str(path)
+        self.reason = reason
+        OSError.__init__(self, errno, reason)
+
+    def __str__(self) -> str:
+        return f"cannot write {self.path}: {self.reason}"
+
+
+class ResumeWarning(UserWarning):
+    """A stored result or model file of an earlier run that does not check: it is made
+    again instead of being resumed."""

@@ -18,6 +18,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "atepomdp"
 #: the parts of the package, bottom first: each may import only those before it
 LAYERS = (
     "errors",
+    "_lifetime",
     "_io",
     "gridworld",
     "layouts",

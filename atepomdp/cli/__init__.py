@@ -1,6 +1,7 @@
 """The `atepomdp` command: one click group, one module per subcommand (loaded lazily).
 
-Exit status: 0 success, 1 runtime failure (an `AtepomdpError`), 2 usage error.
+Exit status: 0 success, 1 runtime failure (an `AtepomdpError`), 2 usage error, 130 Ctrl-C,
+128 + N ended by signal N (SIGTERM 143, SIGHUP 129).
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import warnings
 import click
 
 from atepomdp import __version__
-from atepomdp.errors import AtepomdpError
+from atepomdp._lifetime import end_on_signals
+from atepomdp.errors import AtepomdpError, Terminated
 
 # subcommand name -> module under atepomdp.cli defining a click command named `command`
 SUBCOMMANDS: dict[str, str] = {
@@ -73,11 +75,17 @@ def _show_warning(
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Run the CLI; user mistakes end with a message and exit 1, never a traceback."""
+    """Run the CLI; user mistakes end with a message and exit 1, never a traceback.
+
+    Ctrl-C exits 130 and SIGTERM / SIGHUP 128 + the signal (143 / 129), each after every
+    cleanup has run: no child process, worker or temporary folder is left behind.
+    """
     warnings.showwarning = _show_warning
+    end_on_signals()
     try:
         rc = cli.main(args=argv, prog_name="atepomdp", standalone_mode=False)
-    except click.exceptions.Abort:
+    except click.exceptions.Abort as exc:
+        _interrupted(exc.__cause__ or exc.__context__)
         click.echo("Aborted.", err=True)
         sys.exit(1)
     except click.ClickException as exc:
@@ -86,10 +94,22 @@ def main(argv: list[str] | None = None) -> None:
     except AtepomdpError as exc:
         click.echo(f"Error: {exc}", err=True)
         sys.exit(1)
-    except KeyboardInterrupt:
-        click.echo("Interrupted.", err=True)
-        sys.exit(130)
+    except KeyboardInterrupt as exc:
+        _interrupted(exc)
     except OSError as exc:
         click.echo(f"Error: {exc}", err=True)
         sys.exit(1)
     sys.exit(rc if isinstance(rc, int) else 0)
+
+
+def _interrupted(cause: BaseException | None) -> None:
+    """Exit for an interruption: `Terminated` 128 + its signal, Ctrl-C 130; else return.
+
+    click turns a KeyboardInterrupt into `Abort`, keeping it as the cause.
+    """
+    if isinstance(cause, Terminated):
+        click.echo("Terminated.", err=True)
+        sys.exit(128 + cause.signum)
+    if isinstance(cause, KeyboardInterrupt):
+        click.echo("Interrupted.", err=True)
+        sys.exit(130)

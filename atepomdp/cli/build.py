@@ -38,7 +38,7 @@ from atepomdp.layouts import Layout
 )
 @click.option(
     "--seed",
-    type=int,
+    type=click.IntRange(min=0),
     default=0,
     show_default=True,
     help="Seed of the Q-learning that learns the person's trajectories.",

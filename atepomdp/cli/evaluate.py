@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from atepomdp.cli.options import read_solution
+from atepomdp.cli.options import MAX_EPISODES, jobs_option, read_solution
 
 
 @click.command("evaluate")
@@ -21,7 +21,7 @@ from atepomdp.cli.options import read_solution
 @click.argument("prefix", type=click.Path(path_type=Path), metavar="SOLUTION_PREFIX")
 @click.option(
     "--episodes",
-    type=click.IntRange(min=1),
+    type=click.IntRange(min=1, max=MAX_EPISODES),
     default=1000,
     show_default=True,
     help="Episodes to simulate.",
@@ -34,7 +34,7 @@ from atepomdp.cli.options import read_solution
     "terminal state).",
 )
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
-@click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True, help="Processes.")
+@jobs_option
 @click.option(
     "--follow",
     type=click.Choice(["belief", "graph"]),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import click
@@ -43,6 +44,50 @@ pomdp_solve_option = click.option(
     help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
 )
 """Another pomdp-solve binary; the command receives it as ``binary``."""
+
+
+#: the most episodes a command simulates per configuration: a million episodes of the
+#: experiment's ~500 configurations is already days of simulation
+MAX_EPISODES = 1_000_000
+
+
+def _jobs(ctx: click.Context, param: click.Parameter, value: int) -> int:
+    """--jobs capped at the usable cores (a warning says so)."""
+    from atepomdp._lifetime import worker_count
+
+    return worker_count(value, "--jobs")
+
+
+jobs_option = click.option(
+    "--jobs",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    callback=_jobs,
+    help="Worker processes (at most the usable cores: more are reduced, with a warning).",
+)
+"""How many worker processes; the command receives it capped at the usable cores."""
+
+
+class FiniteSeconds(click.ParamType):  # type: ignore[type-arg]  # generic from click 8.2
+    """A finite number of seconds, at least 0.1 (`inf` and `nan` are refused)."""
+
+    name = "seconds"
+
+    def convert(
+        self, value: object, param: click.Parameter | None, ctx: click.Context | None
+    ) -> float:
+        """The seconds as a float, or a usage error saying what is accepted."""
+        try:
+            seconds = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number of seconds", param, ctx)
+        if not math.isfinite(seconds) or seconds < 0.1:
+            self.fail(f"{value!r}: expected finite seconds, at least 0.1", param, ctx)
+        return seconds
+
+
+FINITE_SECONDS = FiniteSeconds()
 
 
 #: How far (relative to the largest value) a `.pg` may be from its vectors' Bellman equation.

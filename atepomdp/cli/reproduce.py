@@ -7,15 +7,24 @@ solver cache makes the models free the second time.
 
 from __future__ import annotations
 
+import contextlib
+import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
+from atepomdp.cli.options import FINITE_SECONDS, MAX_EPISODES, jobs_option
 from atepomdp.experiment.grid import LAYOUTS, Configuration
+
+if TYPE_CHECKING:
+    from atepomdp.experiment.folder import Claim
+
+
+MAX_COSTS = 1000  # the sweep simulates every robot configuration once per cost
 
 
 def _costs(ctx: click.Context, param: click.Parameter, value: str) -> tuple[int, ...]:
@@ -23,13 +32,23 @@ def _costs(ctx: click.Context, param: click.Parameter, value: str) -> tuple[int,
     try:
         if ".." in value:
             low, high = (int(p) for p in value.split("..", 1))
+            if low > high:
+                raise click.BadParameter(
+                    f"{value!r}: the range is empty (A..B needs A <= B, e.g. {high}..{low})"
+                )
+            if high - low >= MAX_COSTS:
+                raise click.BadParameter(f"{value!r}: at most {MAX_COSTS} costs")
             costs = tuple(range(low, high + 1))
         else:
             costs = tuple(int(p) for p in value.split(",") if p.strip())
     except ValueError:
         raise click.BadParameter(f"{value!r}: expected A..B or a comma list of integers") from None
-    if not costs or min(costs) < 0:
-        raise click.BadParameter(f"{value!r}: costs must be non-negative and at least one")
+    if not costs:
+        raise click.BadParameter(f"{value!r}: give at least one cost")
+    if min(costs) < 0:
+        raise click.BadParameter(f"{value!r}: costs must be >= 0, not {min(costs)}")
+    if len(set(costs)) > MAX_COSTS:
+        raise click.BadParameter(f"{value!r}: at most {MAX_COSTS} costs")
     return tuple(sorted(set(costs)))
 
 
@@ -93,10 +112,10 @@ class _Bars:
 )
 @click.option(
     "--episodes",
-    type=click.IntRange(min=1),
+    type=click.IntRange(min=1, max=MAX_EPISODES),
     default=20,
     show_default=True,
-    help="Episodes per configuration.",
+    help="Episodes per configuration (a whole number).",
 )
 @click.option(
     "--layouts",
@@ -105,13 +124,7 @@ class _Bars:
     callback=_layouts,
     help="Layouts to run (default: all six), e.g. --layouts sample,5x5a.",
 )
-@click.option(
-    "--jobs",
-    type=click.IntRange(min=1),
-    default=1,
-    show_default=True,
-    help="Worker processes for the solves and the simulations.",
-)
+@jobs_option
 @click.option(
     "--seed",
     type=click.IntRange(min=0),
@@ -130,10 +143,11 @@ class _Bars:
 @click.option(
     "--solve-budget",
     "budget",
-    type=click.FloatRange(min=0.1),
+    type=FINITE_SECONDS,
     default=10.0,
     show_default=True,
-    help="Seconds of exact incprune per model before the grid method is used.",
+    help="Seconds of exact incprune per model before the grid method is used "
+    "(finite, at least 0.1; there is no 'no limit').",
 )
 @click.option(
     "--location-study/--no-location-study",
@@ -141,6 +155,19 @@ class _Bars:
     default=True,
     show_default=True,
     help="Also run the location-observation study on the layouts and Two-Starts.",
+)
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Write into OUT even though it holds files but was not made by this command "
+    "(files of the same names are replaced).",
+)
+@click.option(
+    "--cache/--no-cache",
+    default=True,
+    show_default=True,
+    help="Keep solved models in the solver cache ($ATEPOMDP_CACHE, else ~/.cache/atepomdp); "
+    "--no-cache solves into a private cache removed at the end.",
 )
 @click.pass_context
 def command(
@@ -153,9 +180,59 @@ def command(
     costs: tuple[int, ...],
     budget: float,
     location: bool,
+    force: bool,
+    cache: bool,
 ) -> None:
-    """Run chapter 4's experiments and write tables, figures and report.md into OUT."""
-    from atepomdp.experiment.reproduction import Plan, run_reproduction
+    """Run chapter 4's experiments and write tables, figures and report.md into OUT.
+
+    OUT gets a manifest (reproduction.json) naming the run and every file it wrote; a
+    folder that holds other files is refused without --force, files an earlier run wrote
+    that this one no longer makes are removed, and a second run into the same OUT stops
+    at once while the first holds it.
+    """
+    from atepomdp.experiment.folder import claim
+
+    with claim(out, force=force) as held, _solver_cache(cache):
+        _reproduce(ctx, held, out, episodes, layouts, jobs, seed, costs, budget, location)
+
+
+@contextlib.contextmanager
+def _solver_cache(shared: bool) -> Iterator[None]:
+    """The shared solver cache, or (``shared`` False) a private one removed afterwards:
+    $ATEPOMDP_CACHE names it for this process and its workers."""
+    if shared:
+        yield
+        return
+    from atepomdp._lifetime import temporary_folder
+    from atepomdp.solver.cache import ENV_CACHE
+
+    before = os.environ.get(ENV_CACHE)
+    with temporary_folder(prefix="atepomdp-cache-") as folder:
+        os.environ[ENV_CACHE] = str(folder)
+        try:
+            yield
+        finally:
+            if before is None:
+                os.environ.pop(ENV_CACHE, None)
+            else:
+                os.environ[ENV_CACHE] = before
+
+
+def _reproduce(
+    ctx: click.Context,
+    held: Claim,
+    out: Path,
+    episodes: int,
+    layouts: tuple[str, ...],
+    jobs: int,
+    seed: int,
+    costs: tuple[int, ...],
+    budget: float,
+    location: bool,
+) -> None:
+    """Every stage, the report, and the manifest of what was written."""
+    from atepomdp import __version__, _io
+    from atepomdp.experiment.reproduction import Plan, results_version, run_reproduction
     from atepomdp.report.build import write_report
 
     verbosity = (ctx.obj or {}).get("verbosity", 0)
@@ -171,25 +248,40 @@ def command(
         budget=budget,
         location_study=location,
     )
-    try:
-        done = run_reproduction(plan, progress=bars)
-    finally:
-        bars.close()
-    began = time.perf_counter()
-    report = write_report(
-        out,
-        done.results,
-        done.sweep_results,
-        episodes=episodes,
-        seed=seed,
-        costs=list(costs),
-        solver=done.solved.table,
-        model_files=done.solved.files,
-        appendix_b=done.appendix_b,
-        location=done.location,
-        location_note=done.location_note,
-    )
-    done.seconds["report"] = time.perf_counter() - began
+    with _io.recording() as written:
+        try:
+            done = run_reproduction(plan, progress=bars)
+        finally:
+            bars.close()
+        began = time.perf_counter()
+        report = write_report(
+            out,
+            done.results,
+            done.sweep_results,
+            episodes=episodes,
+            seed=seed,
+            costs=list(costs),
+            solver=done.solved.table,
+            model_files=done.solved.files,
+            appendix_b=done.appendix_b,
+            location=done.location,
+            location_note=done.location_note,
+        )
+        done.seconds["report"] = time.perf_counter() - began
+    facts = {
+        "command": "atepomdp reproduce",
+        "package_version": __version__,
+        "results_version": results_version(),
+        "plan": {
+            "layouts": list(layouts),
+            "episodes": episodes,
+            "seed": seed,
+            "collision_costs": list(costs),
+            "solve_budget": budget,
+            "location_study": location,
+        },
+    }
+    removed = held.finish([*written, *done.files], facts)
     total = time.perf_counter() - started
     stages = ", ".join(f"{k} {v:.1f} s" for k, v in done.seconds.items())
     click.echo(
@@ -205,4 +297,6 @@ def command(
     fresh = sum(s for s, _ in bars.counts.values()) + models - done.solved.reused
     kept = sum(r for _, r in bars.counts.values()) + done.solved.reused
     kind = "warm" if fresh == 0 else "cold" if kept == 0 else "partly warm"
+    if removed:
+        click.echo(f"removed {len(removed)} files an earlier run wrote that this one does not")
     click.echo(f"wall time {total:.1f} s, {kind} run ({stages})")

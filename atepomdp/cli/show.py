@@ -37,7 +37,7 @@ from atepomdp.layouts import Layout
 )
 @click.option(
     "--seed",
-    type=int,
+    type=click.IntRange(min=0),
     default=0,
     show_default=True,
     help="Seed of the Q-learning that learns the person's trajectories.",
@@ -87,6 +87,9 @@ def command(
             trajectories = behaviours.from_perspective(p)
             click.echo("")
             click.echo(f"perspective {p} ({kind}, row {r} col {c}):")
+            if not trajectories:  # the only object: nothing is left to collect from here
+                click.echo("  no other object to collect")
+                continue
             width = max(len(t.task) for t in trajectories)
             for t in trajectories:
                 note = "  [stated in the layout]" if t.explicit else ""

@@ -18,7 +18,12 @@ import click
 
 from atepomdp import _io
 from atepomdp.ate.beliefs import BELIEFS
-from atepomdp.cli.options import ate_method_option, layout_argument, pomdp_solve_option
+from atepomdp.cli.options import (
+    MAX_EPISODES,
+    ate_method_option,
+    layout_argument,
+    pomdp_solve_option,
+)
 from atepomdp.errors import SimulationError
 from atepomdp.layouts import Layout
 from atepomdp.simulation import SimulationConfig, format_summary, simulate, summary, teams
@@ -47,8 +52,10 @@ from atepomdp.simulation.world import ORDERS
     show_default=True,
     help="Tasks in any order, or in an arranged order per episode.",
 )
-@click.option("--episodes", type=click.IntRange(min=1), default=20, show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option(
+    "--episodes", type=click.IntRange(min=1, max=MAX_EPISODES), default=20, show_default=True
+)
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
 @click.option(
     "--collision-cost",
     type=click.IntRange(min=0),

@@ -11,26 +11,34 @@ its frame stored beside the episodes so a warm run reads it back).
 from __future__ import annotations
 
 import hashlib
+import math
 import time
+import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
 from atepomdp import _io, layouts
+from atepomdp._lifetime import worker_count, worker_pool
 from atepomdp.ate.build import build_full_ate_model
 from atepomdp.ate.planning import EXACT_BUDGET_SECONDS
 from atepomdp.behaviours import learn_behaviours
+from atepomdp.errors import ExperimentError, ResumeWarning, SolverFileError
 from atepomdp.experiment.appendix_b import AppendixB, appendix_b
 from atepomdp.experiment.grid import Configuration, experiment_grid
-from atepomdp.experiment.runner import Simulator, run_configurations, store_folder
+from atepomdp.experiment.runner import Simulator, result_path, run_configurations, store_folder
 from atepomdp.experiment.simulate import Simulation
-from atepomdp.experiment.solving import SolvedModels, prepare_policies
+from atepomdp.experiment.solving import ModelSpec, SolvedModels, prepare_policies
+from atepomdp.experiment.solving import build as build_model
 from atepomdp.experiment.sweep import sweep_grid
+from atepomdp.formats import format_pomdp
+from atepomdp.formats.alpha import read_alpha
+from atepomdp.formats.pg import read_pg
 from atepomdp.simulation import teams
-from atepomdp.simulation.studies import LOCATION_CONFIGURATIONS, location_study
+from atepomdp.simulation.studies import LOCATION_COLUMNS, LOCATION_CONFIGURATIONS, location_study
 from atepomdp.solver.binary import binary_identity, find_binary
 
 STUDY_LAYOUTS: tuple[str, ...] = layouts.APPENDIX_B  # studied besides the plan's layouts
@@ -49,7 +57,11 @@ Preparer = Callable[..., SolvedModels]
 
 @dataclass(frozen=True)
 class Plan:
-    """What to reproduce: layouts, episodes, seed, costs, parallelism, where to store."""
+    """What to reproduce: layouts, episodes, seed, costs, parallelism, where to store.
+
+    Checked when made (`ExperimentError`): whole episodes >= 1 (not a float), a seed
+    >= 0, jobs >= 1, whole costs >= 0 and a finite budget > 0.
+    """
 
     out: Path
     layouts: tuple[str, ...]
@@ -60,6 +72,27 @@ class Plan:
     base_cost: int = 1
     budget: float = EXACT_BUDGET_SECONDS
     location_study: bool = True
+
+    def __post_init__(self) -> None:
+        problems = []
+        if not _whole(self.episodes, 1):
+            problems.append(f"episodes must be a whole number >= 1, not {self.episodes!r}")
+        if not _whole(self.seed, 0):
+            problems.append("the seed must be a whole number >= 0")
+        if not _whole(self.jobs, 1):
+            problems.append("jobs must be a whole number >= 1")
+        if not self.costs or not all(_whole(c, 0) for c in (*self.costs, self.base_cost)):
+            problems.append("collision costs must be whole numbers >= 0, at least one")
+        budget = self.budget
+        if not isinstance(budget, (int, float)) or not math.isfinite(budget) or budget <= 0:
+            problems.append(f"the solve budget must be finite seconds > 0, not {budget}")
+        if problems:
+            raise ExperimentError("bad reproduction plan: " + "; ".join(problems))
+
+
+def _whole(value: object, low: int) -> bool:
+    """Whether ``value`` is an int (not a bool, not a float) of at least ``low``."""
+    return isinstance(value, int) and not isinstance(value, bool) and value >= low
 
 
 @dataclass
@@ -73,6 +106,7 @@ class Reproduction:
     appendix_b: AppendixB | None = None
     location: pd.DataFrame | None = None
     location_note: str = ""
+    files: list[Path] = field(default_factory=list)  # every stored result and model file
 
 
 # the parts of the package that do not change a simulated episode
@@ -110,14 +144,23 @@ def run_reproduction(
     prepare: Preparer = prepare_policies,
     progress: Progress | None = None,
 ) -> Reproduction:
-    """Run every stage of the plan (resuming from the store) and return its numbers."""
+    """Run every stage of the plan (resuming from the store) and return its numbers.
+
+    What an earlier run left is used only when it checks: a stored result file
+    (`runner.check_result`), a location-study file, a model's files under OUT/models
+    (`model_file_problems`); what does not is made again, with a `ResumeWarning`.
+    """
     base, sweep = configurations(plan)
+    jobs = worker_count(plan.jobs)
     store = store_folder(Path(plan.out) / "runs", plan.episodes, plan.seed, results_version())
     seconds: dict[str, float] = {}
 
     started = time.perf_counter()
     ate = [c for c in base if teams.get(c.team).ate]
-    solved = prepare(ate, Path(plan.out) / "models", budget=plan.budget, jobs=plan.jobs)
+    models = Path(plan.out) / "models"
+    solved = prepare(ate, models, budget=plan.budget, jobs=jobs)
+    if _remove_bad_model_files(solved, models):
+        solved = prepare(ate, models, budget=plan.budget, jobs=jobs)
     seconds["solve"] = time.perf_counter() - started
     if simulate is None:
         simulate = Simulation(solved.solver)
@@ -131,7 +174,7 @@ def run_reproduction(
             episodes=plan.episodes,
             seed=plan.seed,
             store=store,
-            jobs=plan.jobs,
+            jobs=jobs,
             simulate=simulate,
             on_done=on_done,
         )
@@ -140,6 +183,9 @@ def run_reproduction(
 
     results = stage("experiments", base)
     sweep_results = stage("cost sweep", sweep)
+    files = [*solved.files, *(result_path(store, c) for c in (*base, *sweep))]
+    if (models / "methods.json").is_file():
+        files.append(models / "methods.json")
     began = time.perf_counter()
     appendix = appendix_b(cache=True)
     seconds["appendix B"] = time.perf_counter() - began
@@ -147,7 +193,8 @@ def run_reproduction(
     if plan.location_study:
         began = time.perf_counter()
         studied = (*plan.layouts, *(n for n in STUDY_LAYOUTS if n not in plan.layouts))
-        location = location_frame(studied, plan.episodes, plan.seed, store, plan.jobs)
+        location = location_frame(studied, plan.episodes, plan.seed, store, jobs)
+        files += [location_path(store, n) for n in studied]
         left_out = [n for n in studied if len(study_configurations(n)) < 3]
         note = (
             f"The full-model robot (ate-d-full) is left out of the study on {', '.join(left_out)}: "
@@ -158,7 +205,65 @@ def run_reproduction(
             else ""
         )
         seconds["location study"] = time.perf_counter() - began
-    return Reproduction(results, sweep_results, solved, seconds, appendix, location, note)
+    return Reproduction(
+        results, sweep_results, solved, seconds, appendix, location, note, files=files
+    )
+
+
+def model_spec(row: dict[str, Any]) -> ModelSpec:
+    """The model a solver-table row describes (its tasks name the model only for S)."""
+    tasks = tuple(str(row["tasks"])) if row["variant"] == "S" else None
+    return ModelSpec(str(row["layout"]), str(row["variant"]), str(row["perspective"]), tasks)
+
+
+def model_file_problems(row: dict[str, Any], folder: Path) -> str:
+    """What is wrong with one model's files in ``folder`` ("" when they check): the
+    `.POMDP` must be the text of the model this run builds, the `.alpha` (and the `.pg`,
+    when there) must parse, with one value per state, actions and successors of the
+    model's sizes, as many vectors as the table says."""
+    spec = model_spec(row)
+    if spec.name != row["model"]:
+        return f"the table's row names {row['model']}, not {spec.name}"
+    model = build_model(spec).pomdp
+    stem = folder / spec.name
+    try:
+        if Path(f"{stem}.POMDP").read_text() != format_pomdp(model):
+            return f"{stem}.POMDP is not the model this run builds"
+        alpha = read_alpha(f"{stem}.alpha")
+        pg = read_pg(f"{stem}.pg") if Path(f"{stem}.pg").exists() else None
+    except (OSError, UnicodeDecodeError, SolverFileError) as exc:
+        return str(exc)
+    if alpha.n_states != model.n_states or alpha.actions.max() >= model.n_actions:
+        return f"{stem}.alpha does not fit the model's {model.n_states} states"
+    if len(alpha.actions) != int(row["vectors"]):
+        return f"{stem}.alpha holds {len(alpha.actions)} vectors, the table says {row['vectors']}"
+    if pg is not None and (
+        pg.successors.shape != (len(alpha.actions), model.n_observations)
+        or pg.actions.max() >= model.n_actions
+    ):
+        return f"{stem}.pg does not fit the model's sizes"
+    return ""
+
+
+def _remove_bad_model_files(solved: SolvedModels, models: Path) -> bool:
+    """Remove the files of every model whose files do not check (`model_file_problems`),
+    with a `ResumeWarning` each; whether there were any (they are then solved again)."""
+    bad = False
+    for row in solved.table.to_dict("records"):
+        folder = models / str(row["layout"])
+        problem = model_file_problems(row, folder)
+        if not problem:
+            continue
+        warnings.warn(
+            f"the model files of {row['model']} under {folder} do not check ({problem}): "
+            "solving it again",
+            ResumeWarning,
+            stacklevel=3,
+        )
+        for suffix in ("POMDP", "alpha", "pg"):
+            (folder / f"{row['model']}.{suffix}").unlink(missing_ok=True)
+        bad = True
+    return bad
 
 
 def study_configurations(layout: str) -> list[tuple[str, str]]:
@@ -176,32 +281,63 @@ def _study_one(layout: str, episodes: int, seed: int) -> pd.DataFrame:
     return location_study([layout], episodes=episodes, seed=seed, configurations=chosen)
 
 
+def location_path(store: Path, layout: str) -> Path:
+    """The file holding one layout's location-study rows."""
+    return Path(store) / "location" / f"{layout}.csv"
+
+
+def check_location(path: Path, layout: str) -> str:
+    """What is wrong with a stored location-study file ("" when it is whole): the study's
+    columns, this layout on every row, one row per (team, belief) and location option."""
+    try:
+        frame = pd.read_csv(path)
+    except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError) as exc:
+        return f"it does not read as CSV ({exc.__class__.__name__})"
+    if tuple(frame.columns) != tuple(LOCATION_COLUMNS):
+        return "its columns are not the study's"
+    expected = {(t, b, loc) for t, b in study_configurations(layout) for loc in (False, True)}
+    found = list(zip(frame["team"], frame["belief"], frame["location_observations"], strict=True))
+    if (frame["layout"].astype(str) != layout).any() or sorted(map(str, found)) != sorted(
+        map(str, expected)
+    ):
+        return f"its rows are not one per (team, belief) and location option of {layout}"
+    return ""
+
+
 def location_frame(
     layouts: Sequence[str], episodes: int, seed: int, store: Path, jobs: int = 1
 ) -> pd.DataFrame:
     """The location study's rows for these layouts, each layout's read back from the store
-    when an earlier run of the same code, episodes and seed wrote it."""
-    folder = Path(store) / "location"
+    when an earlier run of the same code, episodes and seed wrote it (and it checks)."""
     frames: dict[str, pd.DataFrame] = {}
     todo = []
     for layout in layouts:
-        path = folder / f"{layout}.csv"
+        path = location_path(store, layout)
         if path.is_file():
-            frames[layout] = pd.read_csv(path)
-        else:
-            todo.append(layout)
+            damage = check_location(path, layout)
+            if not damage:
+                frames[layout] = pd.read_csv(path)
+                continue
+            warnings.warn(
+                f"{path} is not a whole result ({damage}): running it again",
+                ResumeWarning,
+                stacklevel=2,
+            )
+            path.unlink()
+        todo.append(layout)
 
     def keep(layout: str, frame: pd.DataFrame) -> None:
         """Store one layout's rows atomically and remember them."""
-        folder.mkdir(parents=True, exist_ok=True)
-        _io.write_csv(folder / f"{layout}.csv", frame)
-        frames[layout] = pd.read_csv(folder / f"{layout}.csv")  # the same dtypes as resumed
+        path = location_path(store, layout)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _io.write_csv(path, frame)
+        frames[layout] = pd.read_csv(path)  # the same dtypes as resumed
 
     if jobs <= 1 or len(todo) <= 1:
         for layout in todo:
             keep(layout, _study_one(layout, episodes, seed))
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        with worker_pool(jobs) as pool:
             futures = {n: pool.submit(_study_one, n, episodes, seed) for n in todo}
             for layout, future in futures.items():
                 keep(layout, future.result())

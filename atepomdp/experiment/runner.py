@@ -2,21 +2,26 @@
 
 Every finished configuration is written atomically to its own CSV under a store
 folder named by episodes and seed, so an interrupted run resumes where it stopped and
-a half-written file never exists. Results are gathered in the configurations' order,
+a half-written file never exists. A stored file is resumed only when it checks
+(`check_result`: columns, one row per episode and teammate, counts); one that does not
+is simulated again, with a `ResumeWarning`. Results are gathered in the configurations' order,
 so the combined frame is the same whatever --jobs is.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from pathlib import Path
 
 import pandas as pd
 
 from atepomdp import _io
-from atepomdp.errors import ExperimentError
+from atepomdp._lifetime import worker_pool
+from atepomdp.errors import ExperimentError, ResumeWarning
 from atepomdp.experiment.grid import Configuration, configuration_seed
+from atepomdp.simulation import teams
 from atepomdp.simulation.metrics import EPISODE_COLUMNS
 
 # the simulation's per-episode columns the experiment keeps (the tables' numbers)
@@ -74,6 +79,41 @@ def read_result(path: Path) -> pd.DataFrame:
     return pd.read_csv(path, dtype={"belief": str, "teammate": str}, keep_default_na=False)
 
 
+def teammates_of(team: str) -> int:
+    """How many rows an episode of this team has: its people, and its robot if any."""
+    member = teams.get(team)
+    return len(member.people) + (member.robot is not None)
+
+
+def check_result(path: Path, config: Configuration, episodes: int) -> str:
+    """What is wrong with a stored result file ("" when it is whole): it must read as CSV
+    with exactly `RESULT_COLUMNS`, name this configuration on every row, hold each
+    episode 0 … episodes − 1 once per teammate, and counts that are whole and >= 0."""
+    try:
+        frame = read_result(path)
+    except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError) as exc:
+        return f"it does not read as CSV ({exc.__class__.__name__})"
+    if tuple(frame.columns) != RESULT_COLUMNS:
+        return "its columns are not the experiment's"
+    size = teammates_of(config.team)
+    if len(frame) != episodes * size:
+        return f"it has {len(frame)} rows, not {episodes} episodes x {size} teammates"
+    for column in CONFIG_COLUMNS:
+        if (frame[column].astype(str) != str(getattr(config, column))).any():
+            return f"its {column} column does not name this configuration"
+    for column in KEPT_COLUMNS:
+        if column == "teammate":
+            continue
+        values = pd.to_numeric(frame[column], errors="coerce")
+        whole = values.notna() & (values >= 0) & (values == values.round())
+        if not whole.all():
+            return f"its {column} column holds something other than counts"
+    counts = frame["episode"].astype(int).value_counts()
+    if sorted(counts.index) != list(range(episodes)) or (counts != size).any():
+        return "its episodes are not 0 … episodes − 1, each once per teammate"
+    return ""
+
+
 def run_configurations(
     configs: Sequence[Configuration],
     *,
@@ -91,11 +131,20 @@ def run_configurations(
     store = Path(store)
     todo: list[Configuration] = []
     for config in configs:
-        if result_path(store, config).is_file():
-            if on_done is not None:
-                on_done(config, True)
-        else:
-            todo.append(config)
+        path = result_path(store, config)
+        if path.is_file() or path.is_symlink():
+            damage = check_result(path, config, episodes)
+            if not damage:
+                if on_done is not None:
+                    on_done(config, True)
+                continue
+            warnings.warn(
+                f"{path} is not a whole result ({damage}): simulating it again",
+                ResumeWarning,
+                stacklevel=2,
+            )
+            path.unlink()
+        todo.append(config)
     if jobs <= 1 or len(todo) <= 1:
         for config in todo:
             run_one(simulate, config, episodes, seed, store)
@@ -115,12 +164,12 @@ def _run_parallel(
     jobs: int,
     on_done: Callable[[Configuration, bool], None] | None,
 ) -> None:
-    """Run configurations in `jobs` worker processes; an interruption cancels the rest."""
-    pool = ProcessPoolExecutor(max_workers=jobs)
-    pending: dict[Future[Path], Configuration] = {}
-    try:
-        for config in todo:
-            pending[pool.submit(run_one, simulate, config, episodes, seed, store)] = config
+    """Run configurations in `jobs` worker processes; an interruption or a failure stops
+    the workers at once (`atepomdp._lifetime.worker_pool`)."""
+    with worker_pool(jobs) as pool:
+        pending: dict[Future[Path], Configuration] = {
+            pool.submit(run_one, simulate, config, episodes, seed, store): config for config in todo
+        }
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
@@ -128,8 +177,6 @@ def _run_parallel(
                 future.result()
                 if on_done is not None:
                     on_done(config, False)
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def gather(configs: Sequence[Configuration], store: Path) -> pd.DataFrame:

@@ -2,11 +2,14 @@
 
 Per vector a line with the action index, a line with |S| values, a blank line.
 `parse_alpha(text)` reads it (the number of states from the first vector), `format_alpha`
-writes it in pomdp-solve's own layout (`%.25f` values, a space after each).
+writes it in pomdp-solve's own layout (`%.25f` values, a space after each). Every value must
+be finite and every action an index from 0 to `MAX_INDEX`; anything else is a located
+`SolverFileError`, as is a file that is not text.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -15,6 +18,9 @@ import numpy as np
 from atepomdp import _io
 from atepomdp.errors import SolverFileError
 from atepomdp.pomdp.policy import AlphaVectors
+
+#: the largest index (an action, a node) a solver file may hold: a C int
+MAX_INDEX = 2**31 - 1
 
 
 def parse_alpha(text: str, source: str = "<string>") -> AlphaVectors:
@@ -30,7 +36,7 @@ def parse_alpha(text: str, source: str = "<string>") -> AlphaVectors:
         if expect_action:
             if len(tokens) != 1:
                 raise SolverFileError("expected one action index", source, number, 1)
-            actions.append(integer(tokens[0], source, number, raw))
+            actions.append(index(tokens[0], source, number, raw, "action"))
             expect_action = False
             continue
         values = [_float(t, source, number, raw) for t in tokens]
@@ -52,7 +58,19 @@ def parse_alpha(text: str, source: str = "<string>") -> AlphaVectors:
 
 def read_alpha(path: str | os.PathLike[str]) -> AlphaVectors:
     """Read a `.alpha` file (`parse_alpha` of its text)."""
-    return parse_alpha(Path(path).read_text(), source=str(path))
+    return parse_alpha(read_solver_text(path), source=str(path))
+
+
+def read_solver_text(path: str | os.PathLike[str]) -> str:
+    """The text of a solver file, or a SolverFileError naming it (unreadable, not text)."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise SolverFileError(
+            f"not a text file (byte {exc.start} is not UTF-8)", str(path)
+        ) from None
+    except OSError as exc:
+        raise SolverFileError(f"cannot read the file: {exc.strerror or exc}", str(path)) from None
 
 
 def format_alpha(alpha: AlphaVectors) -> str:
@@ -68,21 +86,35 @@ def write_alpha(path: str | os.PathLike[str], alpha: AlphaVectors) -> None:
     _io.write_text(path, format_alpha(alpha))
 
 
-def integer(token: str, source: str, line: int, raw: str) -> int:
-    """A token as an integer, or a SolverFileError at its place in the line."""
+def index(token: str, source: str, line: int, raw: str, what: str) -> int:
+    """A token as an index from 0 to `MAX_INDEX` (``what``: "action", "node", ...), or a
+    SolverFileError at its place in the line."""
+    column = raw.find(token) + 1
     try:
-        return int(token)
+        value = int(token)
     except ValueError:
         raise SolverFileError(
-            f"not an integer: {token!r}", source, line, raw.find(token) + 1
+            f"{what}: not an integer: {token[:40]!r}", source, line, column
         ) from None
+    if not 0 <= value <= MAX_INDEX:
+        raise SolverFileError(
+            f"{what} {token[:40]} is out of range (0 to {MAX_INDEX})", source, line, column
+        )
+    return value
 
 
 def _float(token: str, source: str, line: int, raw: str) -> float:
     """A token as a number, or a SolverFileError at its place in the line."""
     try:
-        return float(token)
+        value = float(token)
     except ValueError:
+        value = math.nan
+        if token.strip("+-").lower() not in ("nan", "inf", "infinity"):
+            raise SolverFileError(
+                f"not a number: {token[:40]!r}", source, line, raw.find(token) + 1
+            ) from None
+    if not math.isfinite(value):
         raise SolverFileError(
-            f"not a number: {token!r}", source, line, raw.find(token) + 1
-        ) from None
+            f"value {token[:40]} is not finite", source, line, raw.find(token) + 1
+        )
+    return value

@@ -16,11 +16,13 @@ Grid characters: `.` an empty cell, `H` a start cell of the person, `A`..`Z` (ex
 lines and comments may surround it. With one start cell its perspective is called `H`;
 with several they are `H1`, `H2`, ... in reading order (left to right, top to bottom).
 
-Header lines are `key: value` with the keys `name` (defaults to the file's stem) and
-`description`. A line `trajectory P T: move move ... collect` states the person's own
-behaviour from perspective `P` (a start, or an object's cell after collecting it) to
-object `T`; it replaces the learned trajectory for that pair. Its moves are `up`,
-`down`, `left`, `right`, `collect`; it must stay inside the grid, and end with `collect`
+Header lines are `key: value` with the keys `name` (defaults to the file's stem; letters,
+digits, `_` and `-` only, since it becomes part of file names, so a name can never lead a
+write outside its folder) and `description`. A UTF-8 byte-order mark is skipped. A line
+`trajectory P T: move move ... collect` states the person's own behaviour from
+perspective `P` (a start, or an object's cell after collecting it) to object `T`; it
+replaces the learned trajectory for that pair. Its moves are `up`, `down`, `left`,
+`right`, `collect`; it must stay inside the grid, and end with `collect`
 on `T`'s cell (and `collect` nowhere before). It need not be a shortest path. Errors are
 `LayoutError`s located by file, line and column.
 """
@@ -39,6 +41,8 @@ START = "H"
 EMPTY = "."
 
 _HEADER_KEYS = ("name", "description")
+#: what a layout's name may hold: it becomes part of file and folder names
+NAME_RE = re.compile(r"[A-Za-z0-9_-]+")
 _HEADER_RE = re.compile(r"^([A-Za-z_][A-Za-z0-9_-]*)\s*:\s*(.*)$")
 _TRAJECTORY_RE = re.compile(r"^trajectory\b")
 
@@ -117,8 +121,9 @@ class Layout:
 
 
 def parse(text: str, source: str = "<string>") -> Layout:
-    """Parse a layout file's text; `source` names it in errors and in `Layout.source`."""
-    return _Parser(text, source).run()
+    """Parse a layout file's text; `source` names it in errors and in `Layout.source`.
+    A UTF-8 byte-order mark at the start (which some editors write) is skipped."""
+    return _Parser(text.removeprefix("\ufeff"), source).run()
 
 
 class _Parser:
@@ -170,6 +175,13 @@ class _Parser:
             self.error(f"header key {key!r} given twice", number, offset + 1)
         if key == "name" and not value:
             self.error("empty layout name", number, offset + 1)
+        if key == "name" and not NAME_RE.fullmatch(value):
+            self.error(
+                f"bad layout name {value!r}: use letters, digits, '_' and '-' only "
+                "(the name becomes part of file names)",
+                number,
+                offset + match.start(2) + 1,
+            )
         self.header[key] = value
 
     def build(self) -> Layout:
@@ -219,6 +231,12 @@ class _Parser:
         if not objects:
             self.error("no objects 'A'..'Z' in the grid", self.grid[0][0])
         name = self.header.get("name") or _stem(self.source)
+        if not NAME_RE.fullmatch(name):
+            self.error(
+                f"the file's name {name!r} is not a layout name (letters, digits, '_' and "
+                "'-' only, as it becomes part of file names): give one with a 'name:' line",
+                self.grid[0][0],
+            )
         layout = Layout(
             name=name,
             n_rows=len(self.grid),

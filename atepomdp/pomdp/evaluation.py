@@ -20,13 +20,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from atepomdp._lifetime import worker_pool
 from atepomdp.errors import EvaluationError
 from atepomdp.pomdp.policy import IMPOSSIBLE, PolicyGraph, PolicyGraphFile, PolicyTree, TreeNode
 from atepomdp.pomdp.protocols import Updater
@@ -300,7 +300,7 @@ def evaluate(
             if progress is not None:
                 progress(1)
     else:
-        with ProcessPoolExecutor(max_workers=int(jobs)) as pool:
+        with worker_pool(int(jobs)) as pool:
             futures = [pool.submit(_run_chunk, task, chunk) for chunk in _chunks(episodes, jobs)]
             for future in futures:
                 done = future.result()

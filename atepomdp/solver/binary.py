@@ -14,9 +14,9 @@ import os
 import re
 import shutil
 import subprocess
-import tempfile
 from pathlib import Path
 
+from atepomdp._lifetime import temporary_folder
 from atepomdp.errors import SolverError
 
 ENV_BINARY = "ATEPOMDP_POMDP_SOLVE"
@@ -65,7 +65,7 @@ def binary_help(binary: Path) -> str:
     key = (str(binary), st.st_mtime_ns, st.st_size)
     if key not in _HELP_CACHE:
         # in a scratch folder: the original may leave files where it runs
-        with tempfile.TemporaryDirectory(prefix="atepomdp-help-") as folder:
+        with temporary_folder(prefix="atepomdp-help-") as folder:
             try:
                 done = subprocess.run(
                     [str(binary), "-h"],

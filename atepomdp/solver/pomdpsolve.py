@@ -28,6 +28,7 @@ from atepomdp.errors import (
     AtepomdpError,
     EndlessSolveWarning,
     SolverError,
+    SolverFileError,
     SolverOptionError,
     SolverTimeLimit,
 )
@@ -221,9 +222,14 @@ class PomdpSolve:
             key = self.cache.key(text, self._key_options(inputs), binary)
             entry = self.cache.get(key)
             if entry is not None:
-                return self._solution(entry.files, entry.meta, names, str(binary), cached=True)
+                try:
+                    return self._solution(
+                        entry.files, entry.meta, names, str(binary), cached=True, display=display
+                    )
+                except (SolverError, SolverFileError, KeyError, TypeError, ValueError) as exc:
+                    self.cache.warn_damaged(key, f"its solution cannot be used: {exc}")
         files, meta = self._run(binary, inputs, display, progress, keep_time_limited)
-        solution = self._solution(files, meta, names, str(binary), cached=False)
+        solution = self._solution(files, meta, names, str(binary), cached=False, display=display)
         if key is not None and self.cache is not None and not solution.time_limited:
             self.cache.put(key, files, meta)
         return solution
@@ -357,7 +363,9 @@ class PomdpSolve:
             alpha_path = work / f"{PREFIX}.alpha"
             if run.returncode != 0 or not alpha_path.is_file():
                 raise SolverError(
-                    _failure_message(run.returncode, stdout, stderr, display, alpha_path.is_file()),
+                    _failure_message(
+                        run.returncode, stdout, stderr, display, alpha_path.is_file(), work
+                    ),
                     returncode=run.returncode,
                     stdout=stdout,
                     stderr=stderr,
@@ -387,12 +395,16 @@ class PomdpSolve:
         names: Mapping[str, list[str]],
         binary: str,
         cached: bool,
+        display: str = "<model>",
     ) -> Solution:
-        """Build a Solution from the solver's output files and the run's facts."""
+        """Build a Solution from the solver's output files and the run's facts; a file that
+        does not read is named by what it is (`display`: the model), not by its name in
+        the run's scratch folder."""
         parsed: dict[str, Any] = {}
         for name, text in files.items():
             reader = parse_pg if name.startswith("pg") else parse_alpha
-            parsed[name] = reader(text, source=f"{PREFIX}.{name}")
+            origin = "the cached" if cached else "pomdp-solve's"
+            parsed[name] = reader(text, source=f"{origin} .{name} of {display}")
         alpha: AlphaVectors = parsed["alpha"]
         if alpha.n_states != len(names["states"]):
             raise SolverError(
@@ -476,8 +488,26 @@ def _controller(
     return PolicyTree(layers, alpha, actions, observations)
 
 
+def _public_names(text: str, display: str, work: Path | None) -> str:
+    """The solver's words with the run folder's internal names replaced by what they
+    stand for: the model's own name, "the .alpha output", "the terminal values"."""
+    if work is not None:
+        text = text.replace(f"{work}{os.sep}", "").replace(str(work), "the run folder")
+    text = re.sub(
+        rf"(?<![\w.]){re.escape(PREFIX)}\.(alpha|pg)(?:\.tmp\w*|\d+)?", r"the .\1 output", text
+    )
+    text = re.sub(rf"(?<![\w.]){re.escape(TERMINAL_NAME)}\b", "the terminal values", text)
+    text = re.sub(rf"(?<![\w.]){re.escape(BELIEFS_NAME)}\b", "the grid's belief points", text)
+    return re.sub(rf"(?<![\w.]){re.escape(MODEL_NAME)}\b", lambda _: display, text)
+
+
 def _failure_message(
-    returncode: int | None, stdout: str, stderr: str, display: str, wrote_alpha: bool
+    returncode: int | None,
+    stdout: str,
+    stderr: str,
+    display: str,
+    wrote_alpha: bool,
+    work: Path | None = None,
 ) -> str:
     """One message from a failed run: the solver's own error lines, with our file name."""
     said = [line.strip() for line in stderr.splitlines() if line.strip()]
@@ -488,7 +518,7 @@ def _failure_message(
     ]
     if not said:
         said = [line.strip() for line in stdout.splitlines() if line.strip()][-3:]
-    text = "\n".join(dict.fromkeys(said)).replace(MODEL_NAME, display)
+    text = _public_names("\n".join(dict.fromkeys(said)), display, work)
     if returncode is not None and returncode < 0:
         what = f"pomdp-solve was killed by signal {-returncode}"
     elif returncode:

@@ -14,13 +14,13 @@ import contextlib
 import re
 import signal
 import subprocess
-import tempfile
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from atepomdp._lifetime import forget_child, temporary_folder, track_child
 from atepomdp.errors import SolverError
 
 # a run with -time_limit that has not ended this long after the limit gets SIGINT (which
@@ -89,9 +89,9 @@ def _parse_error(text: str) -> float | None:
 
 @contextlib.contextmanager
 def scratch_folder(inputs: Mapping[str, str]) -> Iterator[Path]:
-    """A temporary folder holding ``inputs`` (file name -> text), removed afterwards."""
-    with tempfile.TemporaryDirectory(prefix="atepomdp-solve-") as folder:
-        work = Path(folder)
+    """A temporary folder holding ``inputs`` (file name -> text), removed afterwards,
+    however the program ends (`atepomdp._lifetime.temporary_folder`)."""
+    with temporary_folder(prefix="atepomdp-solve-") as work:
         for name, content in inputs.items():
             (work / name).write_text(content)
         yield work
@@ -133,6 +133,7 @@ class SolverProcess:
                 )
             except OSError as exc:
                 raise SolverError(f"could not run {binary}: {exc}") from None
+        track_child(self._proc)
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
         self.wall_time = 0.0
@@ -171,6 +172,7 @@ class SolverProcess:
             self._proc.wait()
             raise
         finally:
+            forget_child(self._proc)
             self._reader.join()
             if self._proc.stdout is not None:
                 self._proc.stdout.close()
