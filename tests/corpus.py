@@ -52,13 +52,3 @@ def problem_files() -> list[Path]:
 def bad_files() -> list[Path]:
     """Every malformed file of the project's own."""
     return sorted(BAD_POMDP.glob("*.POMDP"))
-
-
-#: Bad files the Python reader does not yet refuse with a located error, and what it does
-#: instead; their tests are expected failures (strict: a fix makes them fail until the
-#: entry is removed).
-READER_MISHANDLES = {
-    "count_huge.POMDP": "a huge state count is allocated before it is checked: MemoryError",
-    "model_too_large.POMDP": "the model's arrays are allocated before their size is checked",
-    "number_overflow.POMDP": "1e999 is read as an infinite reward instead of being refused",
-}

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from corpus import READER_MISHANDLES, bad_files, problem, reference_files
+from corpus import bad_files, problem, reference_files
 
 from atepomdp.errors import PomdpSyntaxError
 from atepomdp.formats.alpha import read_alpha
@@ -125,14 +125,7 @@ def test_index_references_and_glued_colons() -> None:
     np.testing.assert_array_equal(m.R, [[-10, -10], [0, -4], [0, 0]])
 
 
-def _mishandled(path: Path) -> object:
-    """A bad file the reader does not refuse cleanly yet: an expected failure."""
-    reason = READER_MISHANDLES.get(path.name)
-    marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
-    return pytest.param(path, marks=marks, id=path.stem)
-
-
-@pytest.mark.parametrize("path", [*map(_mishandled, bad_files())])
+@pytest.mark.parametrize("path", bad_files(), ids=lambda p: p.stem)
 def test_bad_files_are_refused_with_their_place(path: Path) -> None:
     """Each of our bad files is a PomdpSyntaxError naming the file (and, for text, the
     line and column): never another exception, never a model."""
@@ -181,14 +174,14 @@ def test_start_variants() -> None:
 
 
 def test_entry_forms_wildcards_and_overrides() -> None:
-    """Single entries, rows, matrices, uniform/identity/reset, `*`, later lines win."""
+    """Single entries, rows, matrices, uniform/identity, `*`, later lines win."""
     text = (
         TIGER_TEXT
         + """start: 0.3 0.7
 T: * : * : tiger-left 1.0
 T: listen : tiger-right 0.25 0.75
 T: open-left uniform
-T: open-right : 1 reset
+T: open-right : 1 0.3 0.7
 T: open-right : 0 : 0 0.5
 T: open-right : 0 : 1 0.5
 O: listen

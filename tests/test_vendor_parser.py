@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from corpus import READER_MISHANDLES, bad_files, problem, problem_files, reference_files
+from corpus import bad_files, problem, problem_files, reference_files
 
 from atepomdp.errors import AtepomdpError
 from atepomdp.formats.pomdp_read import read_pomdp
@@ -387,14 +387,7 @@ def _agrees_with_the_python_reader(binary: Path, path: Path) -> None:
     np.testing.assert_array_equal([float(x) for x in start.split()[1:]], model.start)
 
 
-def _mishandled(path: Path) -> object:
-    """A bad file the Python reader does not refuse cleanly yet: an expected failure."""
-    reason = READER_MISHANDLES.get(path.name)
-    marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
-    return pytest.param(path, marks=marks, id=path.name)
-
-
-@pytest.mark.parametrize("path", [*map(_mishandled, problem_files() + bad_files())])
+@pytest.mark.parametrize("path", problem_files() + bad_files(), ids=lambda p: p.name)
 def test_agrees_with_the_python_reader(solver_binary_asan: Path, path: Path) -> None:
     """Both readers accept each of our problems with the same arrays, and refuse each of
     our bad files."""

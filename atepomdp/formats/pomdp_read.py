@@ -9,16 +9,28 @@ observation is named)::
                  | ("states" | "actions" | "observations") ":" (INT | NAME+) )*
     start     := "start" ":" (prob{|S|} | "uniform" | NAME)
                | "start" ("include" | "exclude") ":" state+
-    entry     := "T" ":" a [":" s [":" s' prob | "uniform" | "reset" | prob{|S|}]
+    entry     := "T" ":" a [":" s [":" s' prob | "uniform" | prob{|S|}]
                              | "uniform" | "identity" | prob{|S|x|S|}]
                | "O" ":" a [":" s' [":" z prob | "uniform" | prob{|Z|}]
                              | "uniform" | prob{|S|x|Z|}]
                | "R" ":" a ":" s [":" s' [":" z number | number{|Z|}] | number{|S|x|Z|}]
-    prob      := INT | FLOAT          number := ["+" | "-"] prob
+    prob      := number in [0, 1]     number := ["+" | "-"] (INT | FLOAT)
 
-Numbers need a leading digit (``.5`` is rejected, as the original does); exponents are
-read (pomdp-solve 5.5 reads them). Later lines override earlier ones. Every T and O row
-must sum to 1 within 1e-5. Rewards are folded into
+This is the language of the vendored solver's parser (`vendor/pomdp-solve`, README "The
+.POMDP grammar it reads"), which a differential test holds both to. Numbers need a
+leading digit (``.5`` is rejected, as the original does); exponents are read (pomdp-solve
+5.5 reads them); a sign may stand before any number, apart from it or not (a probability
+or the discount must still lie in [0, 1]), but not before a count or an index. A number
+run straight into a letter, ``_`` or ``.`` (``3observations``, ``1.2.3``) is one bad
+token. A number must be finite (``1e999`` is refused), at most 127 characters long, and
+one below the smallest normal double reads as 0. Counts and indices have at most 9 digits.
+``reset`` is a reserved word the grammar does not support. Later lines override earlier
+ones. Every T and O row must sum to 1 within 1e-5.
+
+Size limit (the solver's too, so a model one refuses the other refuses): at most
+`MAX_COUNT` states, actions or observations, and at most `MAX_ENTRIES` table entries
+(|A||S|² + |A||S||Z| + |S||Z|, 512 MiB of doubles), checked before anything is
+allocated, so a 200-byte file claiming 30000 states is refused at once. Rewards are folded into
 ``R[a, s] = sum_{s', z} T[a, s, s'] O[a, s', z] r(a, s, s', z)`` like the original does
 (so a row that sums to 1 only within 1e-5 scales its reward); ``values: cost`` negates
 them. The start belief defaults to uniform. Comment lines before the first
@@ -28,9 +40,10 @@ statement become the model's ``header``.
 from __future__ import annotations
 
 import bisect
+import math
 import os
 import re
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -38,14 +51,24 @@ from atepomdp.errors import PomdpSyntaxError
 from atepomdp.pomdp.model import PROB_TOLERANCE, RESERVED_WORDS, TabularPOMDP
 
 _KEYWORDS = RESERVED_WORDS  # the lexer reads these as keywords, never as names
+
+#: the most states, actions or observations a model may have (the solver's limit)
+MAX_COUNT = 1_000_000
+#: the most table entries, |A||S|² + |A||S||Z| + |S||Z|, a model may need (the solver's)
+MAX_ENTRIES = 2**26
+#: the largest file either reader reads (the solver's limit)
+MAX_FILE_BYTES = 2**30
+_MAX_DIGITS = 9  # of a count or an index
+_MAX_NUMBER_LENGTH = 127  # characters of a number, its sign included
+_SMALLEST_NORMAL = 2.2250738585072014e-308
 _PREAMBLE = ("discount", "values", "states", "actions", "observations")
 
 _TOKEN = re.compile(
     r"""
     (?P<ws>[ \t\r\f\v\n]+)
   | (?P<comment>\#[^\n]*)
-  | (?P<FLOAT>[0-9]+(?:\.[0-9]*(?:[eE][+-]?[0-9]+)?|[eE][+-]?[0-9]+))
-  | (?P<INT>[0-9]+)
+  | (?P<FLOAT>[0-9]+(?:\.[0-9]*(?:[eE][+-]?[0-9]+)?|[eE][+-]?[0-9]+))(?P<glued>[A-Za-z_.])?
+  | (?P<INT>[0-9]+)(?P<glued_int>[A-Za-z_.])?
   | (?P<NAME>[A-Za-z][A-Za-z0-9_-]*)
   | (?P<punct>[:*+-])
     """,
@@ -67,11 +90,15 @@ def read_pomdp(path: str | os.PathLike[str]) -> TabularPOMDP:
     """
     name = str(path)
     try:
-        text = Path(path).read_text()
+        with open(path, "rb") as handle:
+            if os.fstat(handle.fileno()).st_size > MAX_FILE_BYTES:
+                raise PomdpSyntaxError(f"file too large (over {MAX_FILE_BYTES} bytes)", name)
+            data = handle.read()
     except OSError as exc:
         raise PomdpSyntaxError(f"cannot read the file: {exc.strerror or exc}", name) from None
-    except UnicodeDecodeError:
-        raise PomdpSyntaxError("not a text file", name) from None
+    # bytes that are not UTF-8 are kept (as lone surrogates): in a comment they are
+    # skipped like any text, anywhere else they are an illegal character
+    text = data.decode("utf-8", errors="surrogateescape")
     return parse_pomdp(text, source=name)
 
 
@@ -124,12 +151,28 @@ class _Parser:
             if m is None:
                 char = text[pos]
                 hint = " (numbers need a leading digit, e.g. 0.5)" if char == "." else ""
-                self._fail(f"illegal character {char!r} in input{hint}", pos)
+                shown = (
+                    f"byte 0x{ord(char) - 0xDC00:02x}"
+                    if "\udc80" <= char <= "\udcff"
+                    else repr(char)
+                )
+                self._fail(f"illegal character {shown} in input{hint}", pos)
             assert m is not None  # _fail raised otherwise
             kind = m.lastgroup
+            if m.group("glued") or m.group("glued_int"):
+                run = re.match(r"[A-Za-z0-9_.-]*", text[m.start() :])
+                assert run is not None
+                self._fail(
+                    f"{run.group()[:40]!r} is neither a number nor a name "
+                    "(names start with a letter)",
+                    pos,
+                )
+            if kind in ("glued", "glued_int"):
+                kind = "FLOAT" if m.group("FLOAT") else "INT"
             if kind == "comment":
                 if not tokens:
                     body = m.group()[1:]
+                    body = body.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
                     self.header.append(body[1:] if body.startswith(" ") else body)
             elif kind == "NAME":
                 word = m.group()
@@ -179,12 +222,20 @@ class _Parser:
         """file := preamble [start] entry*; then the probability checks."""
         self._preamble()
         n_s, n_a, n_z = self.counts["states"], self.counts["actions"], self.counts["observations"]
+        entries = table_entries(n_s, n_a, n_z)
+        if entries > MAX_ENTRIES:
+            self._fail(
+                f"model too large: {n_s} states, {n_a} actions, {n_z} observations need "
+                f"{entries:.3g} table entries (at most {MAX_ENTRIES})",
+                self.tok[2],
+            )
         self.T = np.zeros((n_a, n_s, n_s))
         self.O = np.zeros((n_a, n_s, n_z))
         self.T_line = np.full((n_a, n_s), -1, dtype=np.int64)
         self.O_line = np.full((n_a, n_s), -1, dtype=np.int64)
-        self.R_scalar = np.zeros((n_a, n_s))
-        self.R_dense: dict[tuple[int, int], np.ndarray] = {}
+        self.R_scalar = np.zeros((n_a, n_s))  # the last whole-cell reward of (a, s)
+        self.R_scalar_at = np.full((n_a, n_s), -1, dtype=np.int64)  # its entry's number
+        self.R_split: list[tuple[int | slice, int | slice, int | slice, int | slice, Any]] = []
         self.start = np.full(n_s, 1.0 / n_s)
         if self.tok[0] == "start":
             self._start()
@@ -260,9 +311,12 @@ class _Parser:
     def _declaration(self, kind: str) -> None:
         """states/actions/observations: a count or a list of distinct names."""
         if self.tok[0] == "INT":
-            count = int(self.tok[1])
-            if count < 1:
-                self._fail(f"the number of {kind} must be at least 1", self.tok[2])
+            text = self.tok[1]
+            count = int(text) if len(text) <= _MAX_DIGITS else MAX_COUNT + 1
+            if not 1 <= count <= MAX_COUNT:
+                self._fail(
+                    f"the number of {kind} must be 1 to {MAX_COUNT}, not {text[:40]}", self.tok[2]
+                )
             self.counts[kind] = count
             self.names[kind] = None
             self.declared_at[kind] = [self.tok[2]] * count
@@ -285,6 +339,8 @@ class _Parser:
         where: list[int] = []
         seen: set[str] = set()
         while self.tok[0] == "NAME":
+            if len(names) == MAX_COUNT:
+                self._fail(f"too many {kind[:-1]} names (at most {MAX_COUNT})", self.tok[2])
             name = self.tok[1]
             if name in seen:
                 self._fail(f"{kind[:-1]} name {name!r} appears twice", self.tok[2])
@@ -306,10 +362,10 @@ class _Parser:
             self.i += 1
             return _ALL
         if tk == "INT":
-            index = int(text)
+            index = int(text) if len(text) <= _MAX_DIGITS else self.counts[kind]
             if index >= self.counts[kind]:
                 self._fail(
-                    f"{singular} index {index} is out of range "
+                    f"{singular} index {text[:40]} is out of range "
                     f"(there are {self.counts[kind]} {kind})",
                     pos,
                 )
@@ -340,31 +396,59 @@ class _Parser:
             self.maps[kind] = {n: k for k, n in enumerate(self.names[kind] or [])}
         return self.maps[kind][name]
 
-    def _prob(self, what: str = "a probability", check: bool = True) -> tuple[float, int]:
-        """An unsigned number: a probability (in [0, 1] when ``check``) or the discount."""
-        tk, text, pos = self.tok
-        if tk not in ("INT", "FLOAT"):
-            self._unexpected(what)
+    def _signed_at(self, i: int) -> tuple[float, int, str, int] | None:
+        """The number starting at token ``i`` (a sign may stand before it, apart by white
+        space only): (value, offset, its text, the token after it); None when there is
+        none. A number that is not finite or too long is refused at its place."""
+        tokens = self.tokens
+        sign = 1.0
+        pos = tokens[i][2]
+        shown = ""
+        if tokens[i][0] in ("+", "-"):
+            after = tokens[i + 1]
+            gap = self.text[pos + 1 : after[2]]
+            if after[0] not in ("INT", "FLOAT") or gap.strip():
+                return None
+            sign = -1.0 if tokens[i][0] == "-" else 1.0
+            shown = tokens[i][0] + gap
+            i += 1
+        kind, text, _ = tokens[i]
+        if kind not in ("INT", "FLOAT"):
+            return None
+        shown += text
+        if len(shown) - sum(c.isspace() for c in shown) > _MAX_NUMBER_LENGTH:
+            self._fail(f"number too long ({len(shown)} characters)", pos)
         value = float(text)
-        if check and value > 1.0:
-            self._fail(f"bad probability {text}: must be between 0 and 1", pos)
-        self.i += 1
+        if not math.isfinite(value):
+            self._fail(f"number {shown.strip()[:40]} is out of range", pos)
+        if value < _SMALLEST_NORMAL:
+            value = 0.0  # an underflow: as good as zero
+        return sign * value, pos, shown, i + 1
+
+    def _prob(self, what: str = "a probability", check: bool = True) -> tuple[float, int]:
+        """A number in [0, 1] (``check``: a probability; else the discount, checked by
+        the caller); a sign may stand before it."""
+        got = self._signed_at(self.i)
+        if got is None:
+            self._unexpected(what)
+        assert got is not None
+        value, pos, shown, self.i = got
+        if check and not 0.0 <= value <= 1.0:
+            self._fail(f"bad probability {shown.strip()}: must be between 0 and 1", pos)
         return value, pos
 
     def _probs(self, count: int, what: str) -> tuple[np.ndarray, int]:
         """Exactly ``count`` probabilities, each in [0, 1]."""
         pos0 = self.tok[2]
         values: list[float] = []
-        tokens, i = self.tokens, self.i
-        while tokens[i][0] in ("INT", "FLOAT"):
-            value = float(tokens[i][1])
-            if value > 1.0:
-                self._fail(f"bad probability {tokens[i][1]}: must be between 0 and 1", tokens[i][2])
+        while (got := self._signed_at(self.i)) is not None:
+            value, pos, shown, after = got
+            if not 0.0 <= value <= 1.0:
+                self._fail(f"bad probability {shown.strip()}: must be between 0 and 1", pos)
             if len(values) == count:
-                self._fail(f"too many numbers: {what} needs {count}", tokens[i][2])
+                self._fail(f"too many numbers: {what} needs {count}", pos)
             values.append(value)
-            i += 1
-        self.i = i
+            self.i = after
         if len(values) < count:
             if not values:
                 self._unexpected(f"{what} ({count} probabilities)")
@@ -373,23 +457,21 @@ class _Parser:
 
     def _number(self) -> float:
         """A number with an optional sign (the sign may stand apart, as in the original)."""
-        sign = 1.0
-        if self.tok[0] in ("+", "-"):
-            sign = -1.0 if self.tok[0] == "-" else 1.0
-            self.i += 1
-        tk, text, _ = self.tok
-        if tk not in ("INT", "FLOAT"):
+        got = self._signed_at(self.i)
+        if got is None:
             self._unexpected("a number")
-        self.i += 1
-        return sign * float(text)
+        assert got is not None
+        self.i = got[3]
+        return got[0]
 
     def _numbers(self, count: int, what: str) -> np.ndarray:
         """Exactly ``count`` signed numbers."""
         values: list[float] = []
-        while self.tok[0] in ("INT", "FLOAT", "+", "-"):
+        while (got := self._signed_at(self.i)) is not None:
             if len(values) == count:
-                self._fail(f"too many numbers: {what} needs {count}", self.tok[2])
-            values.append(self._number())
+                self._fail(f"too many numbers: {what} needs {count}", got[1])
+            values.append(got[0])
+            self.i = got[3]
         if len(values) < count:
             if not values:
                 self._unexpected(f"{what} ({count} numbers)")
@@ -456,9 +538,12 @@ class _Parser:
             elif self.tok[0] == "uniform":
                 self.i += 1
                 self.T[a, s, :] = 1.0 / n_s
-            elif self.tok[0] == "reset":
-                self.i += 1
-                self.T[a, s, :] = self.start
+            elif self.tok[0] in ("reset", "identity"):
+                self._fail(
+                    f"T: {self.tok[0]!r} is not allowed for a single row "
+                    f"(only 'uniform' or {n_s} probabilities)",
+                    self.tok[2],
+                )
             else:
                 self.T[a, s, :] = self._probs(n_s, "a T row")[0]
             self.T_line[a, s] = pos
@@ -469,8 +554,10 @@ class _Parser:
         elif self.tok[0] == "identity":
             self.i += 1
             self.T[a] = np.eye(n_s)
-        elif self.tok[0] in ("INT", "FLOAT"):
+        elif self._signed_at(self.i) is not None:
             self.T[a] = self._probs(n_s * n_s, "a T matrix")[0].reshape(n_s, n_s)
+        elif self.tok[0] == "reset":
+            self._fail("T: 'reset' is not supported", self.tok[2])
         else:
             self._unexpected("':', 'uniform', 'identity' or a matrix after 'T: action'")
         self.T_line[a, :] = pos
@@ -500,7 +587,7 @@ class _Parser:
         if self.tok[0] == "uniform":
             self.i += 1
             self.O[a] = 1.0 / n_z
-        elif self.tok[0] in ("INT", "FLOAT"):
+        elif self._signed_at(self.i) is not None:
             self.O[a] = self._probs(n_s * n_z, "an O matrix")[0].reshape(n_s, n_z)
         else:
             self._unexpected("':', 'uniform' or a matrix after 'O: action'")
@@ -535,33 +622,50 @@ class _Parser:
         z: int | slice,
         value: float | np.ndarray,
     ) -> None:
-        """Record r(a, s, s', z); whole (a, s) cells stay scalars until an entry splits them."""
+        """Record r(a, s, s', z). A whole-cell scalar (``R: a : s : * : * v``, what this
+        package writes) goes into `R_scalar`; any other entry is kept as written, in
+        order, and applied per cell at the end: memory grows with the file, never with
+        |S|² |Z|."""
         if sp == _ALL and z == _ALL and np.ndim(value) == 0:
             self.R_scalar[a, s] = value
-            if self.R_dense:
-                for key in [k for k in self.R_dense if _hits(a, k[0]) and _hits(s, k[1])]:
-                    del self.R_dense[key]
+            self.R_scalar_at[a, s] = len(self.R_split)
             return
-        n_a, n_s = self.R_scalar.shape
-        for ai in range(n_a)[a] if isinstance(a, slice) else (a,):
-            for si in range(n_s)[s] if isinstance(s, slice) else (s,):
-                cell = self.R_dense.get((ai, si))
-                if cell is None:
-                    cell = np.full((n_s, self.counts["observations"]), self.R_scalar[ai, si])
-                    self.R_dense[(ai, si)] = cell
-                cell[sp, z] = value
+        self.R_split.append((a, s, sp, z, value))
 
     def _expected_rewards(self) -> np.ndarray:
         """R[a, s] = sum_{s', z} T O r, as the original computes it.
 
         A whole-cell reward v becomes v times the row's probability mass (which the 1e-5
         tolerance lets differ from 1); a mass within 1e-12 of 1 leaves v exactly as
-        written, so files written by this package read back exactly.
+        written, so files written by this package read back exactly. A cell with entries
+        for single end states or observations after its last whole-cell reward is summed
+        over the end states it can reach (a table of those rows x |Z|).
         """
         mass = np.einsum("ast,at->as", self.T, self.O.sum(axis=2))
         R = self.R_scalar * np.where(np.abs(mass - 1.0) <= 1e-12, 1.0, mass)
-        for (a, s), cell in self.R_dense.items():
-            R[a, s] = float(self.T[a, s] @ (self.O[a] * cell).sum(axis=1))
+        cells: dict[tuple[int, int], list[int]] = {}
+        n_a, n_s = R.shape
+        for k, (a, s, _, _, _) in enumerate(self.R_split):
+            if isinstance(a, int) and isinstance(s, int):  # one cell: no mask needed
+                if self.R_scalar_at[a, s] <= k:
+                    cells.setdefault((a, s), []).append(k)
+                continue
+            chosen = np.zeros((n_a, n_s), dtype=bool)
+            chosen[a, s] = True
+            chosen &= self.R_scalar_at <= k  # no later whole-cell reward overrides it
+            for ai, si in zip(*np.nonzero(chosen), strict=True):
+                cells.setdefault((int(ai), int(si)), []).append(k)
+        for (a, s), entries in cells.items():
+            reach = np.flatnonzero(self.T[a, s])
+            table = np.full((len(reach), self.counts["observations"]), self.R_scalar[a, s])
+            for k in entries:
+                _, _, sp, z, value = self.R_split[k]
+                rows = np.arange(len(reach)) if sp == _ALL else np.flatnonzero(reach == sp)
+                if np.ndim(value) == 2:  # a matrix: its rows are the end states
+                    table[rows] = value[reach[rows]]
+                else:
+                    table[rows[:, None], np.arange(table.shape[1])[z]] = value
+            R[a, s] = float(self.T[a, s, reach] @ (self.O[a, reach] * table).sum(axis=1))
         return R
 
     # -- checks --------------------------------------------------------------------
@@ -588,6 +692,12 @@ class _Parser:
             f"(within {PROB_TOLERANCE:g}; {how}){more}",
             pos,
         )
+
+
+def table_entries(states: int, actions: int, observations: int) -> int:
+    """The table entries a model needs, |A||S|² + |A||S||Z| + |S||Z| (T, O and a work
+    table of |S| x |Z|), the quantity `MAX_ENTRIES` bounds here and in the solver."""
+    return actions * states * states + actions * states * observations + states * observations
 
 
 def _hits(selector: int | slice, index: int) -> bool:

@@ -540,7 +540,9 @@ def _model_input(
         if not path.is_file():
             raise SolverError(f"{path}: no such .POMDP file")
         tabular = read_pomdp(path)
-        text = path.read_text()
+        # bytes that are not UTF-8 can only be in comments of a file the reader accepts:
+        # replaced, the solver reads the same model
+        text = path.read_bytes().decode("utf-8", errors="replace")
         display = str(path)
     else:
         tabular = model
