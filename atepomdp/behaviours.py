@@ -16,7 +16,10 @@ tries every move near its path before settling, and ε = 0.1 adds random explora
 The default number of episodes per problem is 300, or 8 per cell on larger grids:
 every shipped layout converges from about 150 on, for each of 40 seeds tried, and 300
 gave the preferred shortest paths for all 50 seeds checked; grids up to 20x20 converge
-with the scaled default.
+with the scaled default. Learning grows with the cube of the cells or so (10x10: 0.5 s,
+20x20: 4 s, 30x30: 25 s, 100x100: beyond 300 s), so a layout whose trajectories must be
+learned may have at most `MAX_LEARNED_CELLS` cells (a `BehaviourError` says so); a larger
+one can state its trajectories in the file.
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ from atepomdp.gridworld import Cell, Move, manhattan, step
 from atepomdp.layouts import Layout
 
 _PREFERENCE = (Move.LEFT, Move.RIGHT, Move.UP, Move.DOWN)
+#: the largest grid (in cells) whose trajectories are learned: 20x20, about 4 s
+MAX_LEARNED_CELLS = 400
 
 
 @dataclass(frozen=True)
@@ -169,6 +174,15 @@ def _learn_cached(layout: Layout, config: QLearningConfig) -> Behaviours:
                 p, g, moves, _cells(layout, layout.cell_of(p), moves), explicit=True
             )
     learn = [(p, g) for p, g in pairs if (p, g) not in trajectories]
+    cells = layout.n_rows * layout.n_cols
+    if learn and cells > MAX_LEARNED_CELLS:
+        raise BehaviourError(
+            f"layout {layout.name!r} is {layout.n_rows}x{layout.n_cols} = {cells} cells: "
+            f"Q-learning learns trajectories on grids of at most {MAX_LEARNED_CELLS} cells "
+            "(20x20, about 4 s; larger ones take minutes to hours); state its "
+            f"{len(learn)} trajectories in the layout file instead "
+            f"(first: 'trajectory {learn[0][0]} {learn[0][1]}: ...')"
+        )
     if learn:
         starts = [_index(layout, layout.cell_of(p)) for p, _ in learn]
         goals = [_index(layout, layout.objects[g]) for _, g in learn]
