@@ -90,6 +90,7 @@ def test_killing_solve(sig: signal.Signals, tmp_path: Path) -> None:
     assert not list(tmp_path.glob("maze.*"))
 
 
+@pytest.mark.slow
 def test_killing_reproduce_at_random_points(tmp_path: Path) -> None:
     """`atepomdp reproduce --layouts sample --episodes 2 --jobs 2`, killed by SIGINT,
     SIGTERM or SIGKILL at seeded random points: nothing is left running or in TMPDIR after
