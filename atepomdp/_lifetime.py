@@ -8,7 +8,7 @@ and child processes (`track_child`). Three ways of ending are covered:
 - An exception (Ctrl-C's KeyboardInterrupt, or `Terminated`, which `end_on_signals`
   makes SIGTERM and SIGHUP raise in the main process) unwinds through the ``with``
   blocks, which remove their folders and kill their children. The main process's
-  handler first sends SIGTERM to its multiprocessing workers, so no pool waits for
+  handlers first send SIGTERM to its multiprocessing workers, so no pool waits for
   tasks nobody will read.
 - A forked worker (`die_with_parent`, run in every pool worker) gets SIGTERM from the
   kernel when its parent ends (Linux ``PR_SET_PDEATHSIG``); its handler kills its
@@ -193,23 +193,38 @@ def _end_worker(signum: int, frame: FrameType | None) -> None:
     os._exit(128 + signum)
 
 
-def _raise_terminated(signum: int, frame: FrameType | None) -> None:
-    """The main process's end on SIGTERM/SIGHUP: stop its workers, then unwind."""
+def _stop_children() -> None:
+    """SIGTERM to every multiprocessing child of this process (pool workers): a pool's
+    shutdown then need not wait for tasks whose results nobody will read."""
     for worker in multiprocessing.active_children():
         with contextlib.suppress(OSError):
             worker.terminate()
+
+
+def _raise_terminated(signum: int, frame: FrameType | None) -> None:
+    """The main process's end on SIGTERM/SIGHUP: stop its workers, then unwind."""
+    _stop_children()
     raise Terminated(signum)
+
+
+def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
+    """The main process's Ctrl-C: stop its workers, then unwind as Python does."""
+    _stop_children()
+    raise KeyboardInterrupt
 
 
 def end_on_signals() -> None:
     """In the main process: SIGTERM and SIGHUP raise `Terminated` (unwinding every
-    cleanup, like Ctrl-C), and every forked child dies with this process."""
+    cleanup, like Ctrl-C), each of them and Ctrl-C first stop the pool workers, and every
+    forked child dies with this process."""
     global _forks_die_with_parent
     if threading.current_thread() is not threading.main_thread():
         return
     for number in _ENDING_SIGNALS:
         if signal.getsignal(number) is not signal.SIG_IGN:
             signal.signal(number, _raise_terminated)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _raise_interrupt)
     if not _forks_die_with_parent:
         os.register_at_fork(before=_remember_parent, after_in_child=_die_with_remembered_parent)
         _forks_die_with_parent = True

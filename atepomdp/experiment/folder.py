@@ -6,10 +6,11 @@ replace) unless ``force``; refuses a folder with a symbolic link to a folder any
 (a write would land outside; links to files are replaced by the atomic writer, never
 written through); and takes an exclusive lock (`LOCK_NAME`, released however the process
 ends), so a second run into the same folder stops at once with a message instead of
-racing the first. `Claim.finish(produced, facts)` removes the files the previous run's
-manifest listed that this run did not produce (stale tables and figures never sit beside a
-report that does not describe them) and writes the manifest (`MANIFEST_NAME`): the run's
-facts and every file it produced.
+racing the first. A folder it takes gets a manifest at once (marked unfinished), so a run
+killed before its end resumes without --force. `Claim.finish(produced, facts)` removes
+the files the previous run's manifest listed that this run did not produce (stale tables
+and figures never sit beside a report that does not describe them) and writes the
+manifest (`MANIFEST_NAME`): the run's facts and every file it produced.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ class Claim:
                 path.unlink()
                 removed.append(name)
                 _remove_empty_folders(path.parent, self.out)
-        record = {"kind": KIND, **facts, "files": mine, "removed": removed}
+        record = {"kind": KIND, "state": "finished", **facts, "files": mine, "removed": removed}
         _io.write_text(self.out / MANIFEST_NAME, json.dumps(record, indent=1) + "\n")
         return removed
 
@@ -97,6 +98,9 @@ def claim(out: Path, force: bool = False) -> Iterator[Claim]:
             ) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        if previous is None:  # ours from now on, even if this run is killed before its end
+            record = {"kind": KIND, "state": "unfinished", "files": [], "removed": []}
+            _io.write_text(out / MANIFEST_NAME, json.dumps(record, indent=1) + "\n")
         yield Claim(out, previous or [])
     finally:
         os.close(fd)  # releases the lock (as the end of the process would)

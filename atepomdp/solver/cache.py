@@ -33,6 +33,7 @@ from atepomdp.solver.binary import binary_identity
 ENV_CACHE = "ATEPOMDP_CACHE"
 FORMAT = "atepomdp-solution-cache-2"  # bump when an entry's layout changes
 META_NAME = "run.json"
+_UNWRITABLE: set[Path] = set()  # cache folders this process could not write (warned once)
 
 
 def default_root() -> Path:
@@ -164,12 +165,14 @@ class SolutionCache:
                         with contextlib.suppress(OSError):  # unless a racer just did
                             os.rename(staging, target)
         except OSError as exc:
-            warnings.warn(
-                f"could not store the solution in the cache {self.root} "
-                f"({exc.strerror or exc}); the result is used without it",
-                CacheWarning,
-                stacklevel=3,
-            )
+            if self.root not in _UNWRITABLE:  # one warning per cache, not one per solve
+                _UNWRITABLE.add(self.root)
+                warnings.warn(
+                    f"could not store the solution in the cache {self.root} "
+                    f"({exc.strerror or exc}); results are used without it",
+                    CacheWarning,
+                    stacklevel=3,
+                )
             return None
         return target
 

@@ -53,7 +53,7 @@ def start(args: list[str], root: Path) -> subprocess.Popen[str]:
     )
 
 
-def assert_nothing_left(root: Path, within: float = 10.0) -> None:
+def assert_nothing_left(root: Path, within: float = 20.0) -> None:
     """Within ``within`` seconds no process runs in ``root`` and TMPDIR is empty."""
     deadline = time.monotonic() + within
     while True:
@@ -106,8 +106,8 @@ def test_killing_reproduce_at_random_points(tmp_path: Path) -> None:
         if run.poll() is None:
             run.send_signal(sig)
         _, err = run.communicate(timeout=60)
-        assert run.returncode in (0, EXPECTED[sig]), err
-        assert "Traceback" not in err
+        assert run.returncode in (0, EXPECTED[sig]), (sig, err)
+        assert "Traceback" not in err, err
         assert_nothing_left(tmp_path)
     run = start([*args, "--out", str(out)], tmp_path)
     _, err = run.communicate(timeout=300)

@@ -85,6 +85,18 @@ def test_a_users_folder_is_refused_unless_forced(tmp_path: Path) -> None:
         held.finish([], {})
 
 
+def test_a_run_killed_before_its_end_resumes_without_force(tmp_path: Path) -> None:
+    """A run that wrote results but never finished (killed): the folder is still ours."""
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt), claim(out):
+        written(out, "runs/a.csv")
+        raise KeyboardInterrupt
+    assert json.loads((out / MANIFEST_NAME).read_text())["state"] == "unfinished"
+    with claim(out) as held:
+        held.finish(written(out, "runs/a.csv", "report.md"), {})
+    assert json.loads((out / MANIFEST_NAME).read_text())["state"] == "finished"
+
+
 def test_an_empty_folder_is_taken(tmp_path: Path) -> None:
     """An existing empty folder needs no force."""
     (tmp_path / "empty").mkdir()
