@@ -3,7 +3,9 @@ scripts loaded as modules."""
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import io
 import os
 import subprocess
 import sys
@@ -19,18 +21,44 @@ def run_cli(
     cwd: Path | None = None,
     env: dict[str, str] | None = None,
     timeout: float = 300,
+    separate: bool = False,
 ) -> subprocess.CompletedProcess[str]:
-    """`atepomdp ARGS` in a process of its own (so exit statuses, signals and tracebacks
-    are the real ones); stdout and stderr captured."""
-    return subprocess.run(
-        [sys.executable, "-m", "atepomdp", *args],
-        cwd=cwd,
-        env={**os.environ, **(env or {})},
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        check=False,
-    )
+    """`atepomdp ARGS` as a user runs it; its exit status, stdout and stderr.
+
+    By default in this process (fast: an exception escaping the command fails the test
+    as the traceback a user would see); ``separate`` runs it in a process of its own,
+    for real signals, worker processes and the interpreter's own exit.
+    """
+    if separate:
+        return subprocess.run(
+            [sys.executable, "-m", "atepomdp", *args],
+            cwd=cwd,
+            env={**os.environ, **(env or {})},
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            check=False,
+        )
+    from atepomdp.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    saved_env, saved_cwd = dict(os.environ), os.getcwd()
+    code: int | str | None = 0
+    try:
+        os.environ.update(env or {})
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                main(list(args))
+            except SystemExit as done:
+                code = done.code
+    finally:
+        os.chdir(saved_cwd)
+        os.environ.clear()
+        os.environ.update(saved_env)
+    status = code if isinstance(code, int) else (0 if code is None else 1)
+    return subprocess.CompletedProcess(args, status, out.getvalue(), err.getvalue())
 
 
 def load_script(name: str) -> ModuleType:

@@ -110,7 +110,18 @@ def test_jobs_are_capped_at_the_cores(tmp_path: Path) -> None:
     prefix = tmp_path / "tiger"
     assert run_cli(["solve", str(model), "--out", str(prefix)]).returncode == 0
     done = run_cli(
-        ["evaluate", str(model), str(prefix), "--episodes", "4", "--horizon", "3", "--jobs", "1000"]
+        [
+            "evaluate",
+            str(model),
+            str(prefix),
+            "--episodes",
+            "4",
+            "--horizon",
+            "3",
+            "--jobs",
+            "1000",
+        ],
+        separate=True,  # real worker processes
     )
     assert done.returncode == 0, done.stderr
     assert f"--jobs 1000 is more than the {cores} usable cores; using {cores}" in done.stderr
