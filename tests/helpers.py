@@ -9,6 +9,8 @@
 - `HandBuiltAte`: the ATE-POMDP of figure 3.3 built by hand from the dissertation's
   definition, independently of `atepomdp.ate`.
 - `run_cli(args)`: the `atepomdp` command run in this process as the console script runs it.
+- `run_cli_process(args)`: the same in a process of its own (signals, workers, exit).
+- `load_script(name)`: one of the project's scripts as a module.
 - `run_solver(argv, cwd)`: the vendored pomdp-solve binary run directly.
 - Truths worked out in numpy, knowing nothing of the solver, that its output is checked
   against: `Expectimax` (the brute-force value of a belief), `backup` (one exact Bellman
@@ -18,14 +20,17 @@
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import io
 import os
 import subprocess
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 
@@ -78,16 +83,6 @@ def problem_files() -> list[Path]:
 def bad_files() -> list[Path]:
     """Every malformed file of the project's own."""
     return sorted(BAD_POMDP.glob("*.POMDP"))
-
-
-#: Bad files the Python reader does not yet refuse with a located error, and what it does
-#: instead; their tests are expected failures (strict: a fix makes them fail until the
-#: entry is removed).
-READER_MISHANDLES = {
-    "count_huge.POMDP": "a huge state count is allocated before it is checked: MemoryError",
-    "model_too_large.POMDP": "the model's arrays are allocated before their size is checked",
-    "number_overflow.POMDP": "1e999 is read as an infinite reward instead of being refused",
-}
 
 
 @cache
@@ -204,11 +199,41 @@ def run_cli(args: Sequence[str], terminal: bool = False) -> tuple[int, str, str]
     return int(code or 0), stdout, stderr
 
 
+def run_cli_process(
+    args: Sequence[str],
+    cwd: Path | None = None,
+    env: dict[str, str] | None = None,
+    timeout: float = 300,
+) -> subprocess.CompletedProcess[str]:
+    """`atepomdp ARGS` in a process of its own, for what only a real process shows: signals,
+    worker processes, the interpreter's own exit; stdout and stderr captured."""
+    return subprocess.run(
+        [sys.executable, "-m", "atepomdp", *args],
+        cwd=cwd,
+        env={**os.environ, **(env or {})},
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+
+
 def run_solver(argv: list[str], cwd: Path) -> tuple[subprocess.CompletedProcess[str], float]:
     """Run the solver binary, returning the finished process and its wall time."""
     start = time.perf_counter()
     proc = subprocess.run(argv, cwd=cwd, capture_output=True, text=True, timeout=600)
     return proc, time.perf_counter() - start
+
+
+def load_script(name: str) -> ModuleType:
+    """scripts/NAME.py as a module (its functions are tested, its main is not run)."""
+    path = REPO / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"scripts_{name}", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
 
 
 # --------------------------------------------------------------------------- values by numpy
