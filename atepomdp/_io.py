@@ -17,6 +17,7 @@ from typing import IO, TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     import pandas as pd
+    import pyarrow as pa
     from matplotlib.figure import Figure
 
 
@@ -47,6 +48,13 @@ def csv_text(frame: pd.DataFrame, float_format: str | None = None) -> str:
 def write_png(path: str | os.PathLike[str], figure: Figure, **savefig: Any) -> Path:
     """Write a matplotlib figure as PNG atomically (``savefig`` options passed on)."""
     return _write(path, lambda handle: figure.savefig(handle, format="png", **savefig))
+
+
+def write_parquet(path: str | os.PathLike[str], table: pa.Table) -> Path:
+    """Write an Arrow table as Parquet atomically (pyarrow, the `studies` extra)."""
+    import pyarrow.parquet as pq
+
+    return _write(path, lambda handle: pq.write_table(table, handle))
 
 
 def copy_file(source: str | os.PathLike[str], target: str | os.PathLike[str]) -> Path:

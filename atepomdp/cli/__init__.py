@@ -25,6 +25,8 @@ SUBCOMMANDS: dict[str, str] = {
     "trace": "trace",
     "simulate": "simulate",
     "reproduce": "reproduce",
+    "studies": "studies",
+    "random-layout": "random_layout",
     "evaluate": "evaluate",
     "plot": "plot",
     "convert": "convert",

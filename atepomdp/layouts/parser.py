@@ -311,3 +311,19 @@ def _tokens(line: str, offset: int) -> list[tuple[int, str]]:
 def _stem(source: str) -> str:
     """A layout's default name: its file's stem (`my-kitchen` for `my-kitchen.txt`)."""
     return Path(source).stem if source and not source.startswith("<") else "unnamed"
+
+
+def format_layout(layout: Layout) -> str:
+    """A layout as the file text `parse` reads back to an equal layout: its header, grid
+    and stated trajectories."""
+    lines = []
+    for key, value in (("name", layout.name), ("description", layout.description)):
+        if "#" in value or "\n" in value:
+            raise LayoutError(f"the layout's {key} {value!r} cannot hold '#' or a line break")
+        if value:
+            lines.append(f"{key}: {value}")
+    lines += layout.grid_lines()
+    for (perspective, task), moves in layout.explicit.items():
+        words = " ".join(move.label for move in moves)
+        lines.append(f"trajectory {perspective} {task}: {words}")
+    return "\n".join(lines) + "\n"
