@@ -17,6 +17,8 @@ from typing import Any
 
 import click
 
+from atepomdp.ate.planning import STRATEGIES
+
 
 class _Progress:
     """A progress bar on a terminal; elsewhere a line at every tenth of the tasks."""
@@ -88,6 +90,13 @@ class _Progress:
     help="Episodes per team, order and random layout.",
 )
 @click.option(
+    "--method",
+    type=click.Choice(STRATEGIES),
+    default="grid",
+    show_default=True,
+    help="How the robots' ATE models are solved on the random layouts.",
+)
+@click.option(
     "--seed",
     type=click.IntRange(min=0),
     default=0,
@@ -132,6 +141,7 @@ def command(
     out: Path,
     n_layouts: int,
     episodes: int,
+    method: str,
     seed: int,
     scheduler: str | None,
     jobs: int | None,
@@ -154,7 +164,9 @@ def command(
     pyarrow()  # a clear message before any work when the extra is missing
     studies: list[Any] = []
     if n_layouts:
-        studies.append(GeneralisationStudy(layouts=n_layouts, episodes=episodes, seed=seed))
+        studies.append(
+            GeneralisationStudy(layouts=n_layouts, episodes=episodes, seed=seed, method=method)
+        )
     if scaling:
         studies.append(
             ScalingStudy(replicates=scaling_replicates, seed=seed, hard_limit=scaling_limit)

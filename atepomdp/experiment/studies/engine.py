@@ -233,6 +233,8 @@ def _client(engine: Engine) -> Iterator[Any]:
                 processes=True,
                 host="127.0.0.1",
                 dashboard_address=None,
+                # its HTTP server (health, metrics) on a free loopback port, no dashboard
+                scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                 silence_logs=logging.ERROR,
             )
             client = distributed.Client(cluster)
