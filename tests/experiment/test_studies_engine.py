@@ -71,6 +71,7 @@ def test_a_task_is_the_simulation_of_its_layout(serial):
                 order="arranged",
                 episodes=2,
                 seed=configuration_seed(5, config),
+                method=TINY.method,
             ),
         )
         got = mine[
@@ -143,7 +144,7 @@ def test_more_layouts_reuse_the_done_ones(serial, tmp_path):
 
 def test_a_folder_of_other_parameters_is_refused(serial):
     other = GeneralisationStudy(**{**TINY.__dict__, "episodes": 3})
-    with pytest.raises(ExperimentError, match="other parameters.*episodes=2"):
+    with pytest.raises(ExperimentError, match=r"other parameters.*episodes=2"):
         run_study(other, StudyStore(serial, other))
 
 
