@@ -22,6 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
 from atepomdp import _io
 from atepomdp.experiment.studies.generalisation import GeneralisationStudy
@@ -149,26 +150,41 @@ def findings_over_layouts(summary: pd.DataFrame) -> pd.DataFrame:
 
 
 def random_collisions_by_size(summary: pd.DataFrame, layouts: pd.DataFrame) -> pd.DataFrame:
-    """Random's mean collisions per episode by grid cells (the random-layout form of
-    'Random's collisions grow as the grids grow'), with 95% intervals over layouts."""
+    """Random's mean collisions per episode by grid cells and by objects (the random-layout
+    form of 'Random's collisions grow as the grids grow': the dissertation's larger grids
+    also had more objects), with 95% intervals over layouts."""
     rnd = summary[summary["team"] == "random"].merge(layouts, on="layout")
     rnd["cells"] = rnd["rows"] * rnd["cols"]
     rows = []
-    for (order, cells), part in rnd.groupby(["order", "cells"], sort=True):
-        mean, low, high = mean_interval(part["collisions"])
-        rows.append(
-            {"order": order, "cells": cells, "layouts": len(part), "mean": mean, "low": low}
-            | {"high": high}
+    for by in ("cells", "objects"):
+        for (order, value), part in rnd.groupby(["order", by], sort=True):
+            mean, low, high = mean_interval(part["collisions"])
+            rows.append(
+                {"order": order, "by": by, "value": value, "layouts": len(part), "mean": mean}
+                | {"low": low, "high": high}
+            )
+    return pd.DataFrame(rows, columns=["order", "by", "value", "layouts", "mean", "low", "high"])
+
+
+def _grows(part: pd.DataFrame) -> str:
+    """Whether the largest value's interval lies above the smallest's."""
+    part = part.sort_values("value")
+    first, last = part.iloc[0], part.iloc[-1]
+    if last["low"] > first["high"]:
+        return (
+            f"grows ({first['mean']:.2f} at {first['value']} to {last['mean']:.2f} "
+            f"at {last['value']})"
         )
-    return pd.DataFrame(rows, columns=["order", "cells", "layouts", "mean", "low", "high"])
+    return (
+        f"does not grow beyond its intervals ({first['mean']:.2f} at {first['value']}, "
+        f"{last['mean']:.2f} at {last['value']})"
+    )
 
 
 def ranking_figure(rankings: pd.DataFrame, path: Path) -> Path:
     """Per order, each team's mean rank and total time against None's, with 95% intervals."""
     orders = [o for o in ORDERS if o in set(rankings["order"])]
-    fig, axes = plt.subplots(
-        2, len(orders), figsize=(6.2 * len(orders), 7.4), squeeze=False, sharey="row"
-    )
+    fig, axes = plt.subplots(2, len(orders), figsize=(6.2 * len(orders), 7.4), squeeze=False)
     for column, order in enumerate(orders):
         part = rankings[rankings["order"] == order].iloc[::-1]
         ys = np.arange(len(part))
@@ -326,7 +342,7 @@ def breaking_points(results: pd.DataFrame) -> dict[tuple[str, str], str]:
     return out
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
+def _save(fig: Figure, path: Path) -> Path:
     """Write a figure atomically (its folder created), then close it."""
     path.parent.mkdir(parents=True, exist_ok=True)
     try:
@@ -399,7 +415,7 @@ def generalisation_section(out: Path, results: pd.DataFrame) -> list[str]:
                     _interval(*r) for r in part[["total", "total_low", "total_high"]].to_numpy()
                 ],
                 "/ None": [
-                    _interval(*r, digits=3)
+                    _interval(r[0], r[1], r[2], digits=3)
                     for r in part[["vs_none", "vs_none_low", "vs_none_high"]].to_numpy()
                 ],
                 "collisions": [
@@ -454,37 +470,26 @@ def generalisation_section(out: Path, results: pd.DataFrame) -> list[str]:
     holds = tested[tested["share_low"] >= 0.95]["finding"].tolist()
     fails = tested[tested["share_high"] < 0.5]["finding"].tolist()
     lines += [
-        "What it shows: on random layouts "
+        f"What it shows: of the {len(tested)} findings with random-layout cases, "
+        f"{len(holds)} hold on at least 95% of them ({', '.join(holds) or 'none'}), "
+        f"{len(fails)} on fewer than half ({', '.join(fails) or 'none'}) and "
+        f"{len(tested) - len(holds) - len(fails)} in between (by the 95% interval)"
         + (
-            f"{', '.join(holds)} hold on at least 95% of the cases"
-            if holds
-            else "no finding holds on 95% of the cases"
-        )
-        + "; "
-        + (
-            f"{', '.join(fails)} hold on fewer than half"
-            if fails
-            else "none holds on fewer than half"
-        )
-        + " (by the 95% interval).",
+            ": beyond its six layouts most of the dissertation's findings are tendencies "
+            "that hold on most layouts, not rules that hold on every one."
+            if len(tested) - len(holds) - len(fails) > len(tested) / 2
+            else "."
+        ),
         "",
-        "**Random's collisions by grid size** (mean per episode, 95% interval):",
+        "**Random's collisions by grid cells and by objects** (mean per episode, 95% interval):",
         "",
     ]
     table = by_size.assign(
         collisions=[_interval(*r) for r in by_size[["mean", "low", "high"]].to_numpy()]
-    )[["order", "cells", "layouts", "collisions"]]
+    )[["order", "by", "value", "layouts", "collisions"]]
     lines += [*markdown_table(table), ""]
-    for order, part in by_size.groupby("order", sort=False):
-        rho = (
-            part[["cells", "mean"]].corr(method="spearman").iloc[0, 1]
-            if len(part) > 2
-            else math.nan
-        )
-        lines.append(
-            f"- {order} order: Spearman ρ(cells, Random's mean collisions) = {rho:.2f} over "
-            f"{len(part)} grid sizes."
-        )
+    for (order, by), part in by_size.groupby(["order", "by"], sort=False):
+        lines.append(f"- {order} order: by {by}, Random's collisions {_grows(part)}.")
     return [*lines, ""]
 
 

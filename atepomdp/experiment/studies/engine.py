@@ -139,7 +139,8 @@ def run_study(
         _run_processes(kind, store, todo, engine.workers, finished)
     else:
         _run_dask(kind, store, todo, engine, finished)
-    if not [t for t in every if t.key not in store.done()]:
+    complete = not [t for t in every if t.key not in store.done()]
+    if complete and (report.ran or report.skipped or not store.result_path.is_file()):
         store.consolidate(every)
     report.seconds = time.perf_counter() - began
     return report

@@ -105,7 +105,7 @@ class ScalingStudy(StudyKind):
     model_sets: tuple[str, ...] = MODEL_SETS
     methods: tuple[str, ...] = METHODS
     time_limit: float = 10.0  # a set fits when solved within this many seconds
-    hard_limit: float = 60.0  # a measurement is stopped when its cost passes this
+    hard_limit: float = 30.0  # a measurement is stopped when its cost passes this
     memory_mb: float = 8192.0  # ... or its processes hold more than this
 
     def __post_init__(self) -> None:
