@@ -120,6 +120,24 @@ def test_dask_local_cluster_same_results_and_resume(serial, tmp_path):
     ).read_bytes()
 
 
+def test_dask_scheduler_address(serial, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        engine = Engine.parse(cluster.scheduler_address)
+        assert engine.address == cluster.scheduler_address
+        run_study(TINY, StudyStore(tmp_path, TINY), engine)
+    assert (tmp_path / "generalisation.parquet").read_bytes() == (
+        serial / "generalisation.parquet"
+    ).read_bytes()
+
+
+def test_an_unreachable_scheduler_is_a_clear_error(tmp_path):
+    with pytest.raises(ExperimentError, match="cannot reach the Dask scheduler at tcp://127"):
+        run_study(TINY, StudyStore(tmp_path, TINY), Engine("dask", 1, "tcp://127.0.0.1:9", 1.0))
+
+
 def test_serial_resume_runs_only_what_is_missing(serial, tmp_path):
     with pytest.raises(Interrupt):
         run_study(TINY, StudyStore(tmp_path, TINY), on_done=interrupt_after(2))

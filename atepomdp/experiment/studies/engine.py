@@ -39,6 +39,7 @@ class Engine:
     kind: str = "serial"
     workers: int = 1
     address: str | None = None
+    connect_seconds: float = 10.0  # how long to try to reach the scheduler at `address`
 
     def __post_init__(self) -> None:
         """Refuse an unknown engine or a worker count below one."""
@@ -241,7 +242,7 @@ def _client(engine: Engine) -> Iterator[Any]:
             client = distributed.Client(cluster)
         else:
             try:
-                client = distributed.Client(engine.address, timeout="10s")
+                client = distributed.Client(engine.address, timeout=f"{engine.connect_seconds}s")
             except OSError as exc:
                 raise ExperimentError(
                     f"cannot reach the Dask scheduler at {engine.address}: {exc}"

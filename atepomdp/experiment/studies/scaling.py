@@ -198,7 +198,8 @@ def measure_guarded(spec: dict[str, Any], study: ScalingStudy) -> dict[str, Any]
 
     The clock starts when the child has learned the layout's behaviours (learning is not
     the models' cost). Returns what the child reported, with ``outcome``, ``detail`` and
-    ``peak_mb`` (the largest resident memory of the child and its solver, polled).
+    ``peak_mb`` (the largest resident memory of the child and its solver, polled every
+    `POLL_SECONDS`).
     """
     try:
         import psutil
@@ -254,7 +255,8 @@ def measure_guarded(spec: dict[str, Any], study: ScalingStudy) -> dict[str, Any]
         found["outcome"] = outcome
     elif "outcome" not in found:
         found.update(outcome="failed", detail=f"the measuring process ended ({child.exitcode})")
-    found["peak_mb"] = max(peak, float(found.get("child_peak_mb", 0.0)))
+    # polled, not getrusage: a forked process's maximum starts at its parent's size
+    found["peak_mb"] = peak
     return found
 
 
@@ -292,9 +294,6 @@ def _child(spec: dict[str, Any], memory_mb: float, scratch: str, send: Connectio
         line = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         kind = "memory" if "memory limit" in line else "failed"
         outcome = {"outcome": kind, "detail": line[:300]}
-    usage = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    outcome["child_peak_mb"] = max(usage, children) / 1024.0  # kB on Linux
     send.send(outcome)
     send.close()
 
