@@ -168,8 +168,15 @@ class ScalingStudy(StudyKind):
         return None
 
     def skipped(self, task: Task, reason: str) -> pd.DataFrame:
-        """A row saying the measurement was not tried, and why."""
-        return self._frame(task, {"outcome": "not tried", "detail": reason})
+        """A row saying the solve was not tried, and why, with the models' sizes (built,
+        not solved, under the same limits)."""
+        found = measure_guarded({**task.params, "sizes_only": True}, self)
+        if found.get("outcome") != "solved":  # even building them did not fit
+            reason = f"{reason}; building the models: {found.get('detail', '')}"
+        sizes = {
+            k: found[k] for k in ("n_models", "states", "states_max", "observations") if k in found
+        }
+        return self._frame(task, {**sizes, "outcome": "not tried", "detail": reason})
 
     def run(self, task: Task) -> pd.DataFrame:
         """Measure one set of models by one method in a watched child process."""
@@ -332,6 +339,8 @@ def measure(spec: dict[str, Any], report: Any) -> None:
         "vectors_max": 0,
     }
     report(totals)
+    if spec.get("sizes_only"):
+        return
     for model in models:
         if spec["method"] == "grid":
             began = time.perf_counter()
