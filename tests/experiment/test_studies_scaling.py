@@ -81,9 +81,6 @@ def test_larger_sizes_are_not_tried_after_a_stopped_size():
     per = next(t for t in study.tasks() if t.params["side"] == 7 and t.params["models"] != "full")
     assert study.skip(per, _rows(study, {5: "time", 6: "time"})) is None  # another set
     row = study.skipped(big, "because").iloc[0]
-    assert (row["outcome"], row["detail"], row["fits"], row["states"]) == (
-        "not tried",
-        "because",
-        False,
-        -1,
-    )
+    assert (row["outcome"], row["detail"], row["fits"]) == ("not tried", "because", False)
+    # a size not solved still records the sizes of its models (built, not solved)
+    assert row["n_models"] >= 1 and row["states"] > 6

@@ -173,7 +173,7 @@ class ScalingStudy(StudyKind):
         found = measure_guarded({**task.params, "sizes_only": True}, self)
         if found.get("outcome") != "solved":  # even building them did not fit
             reason = f"{reason}; building the models: {found.get('detail', '')}"
-        sizes = {
+        sizes: dict[str, Any] = {
             k: found[k] for k in ("n_models", "states", "states_max", "observations") if k in found
         }
         return self._frame(task, {**sizes, "outcome": "not tried", "detail": reason})
