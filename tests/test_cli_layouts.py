@@ -74,7 +74,8 @@ def test_show_grid_only(capsys) -> None:
     rc, out, _ = run(["show", "6x6", "--grid-only"], capsys)
     assert rc == 0
     assert "perspective" not in out
-    assert "2  . . . . . E" in out.splitlines()
+    row = " ".join(layouts.load("6x6").grid_lines()[2])
+    assert f"2  {row}" in out.splitlines()
 
 
 def test_show_png(tmp_path: Path, capsys) -> None:

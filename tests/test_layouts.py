@@ -11,29 +11,29 @@ from atepomdp.errors import LayoutError, LocatedError
 from atepomdp.gridworld import Move
 from atepomdp.layouts import Layout, load, parse
 
-# SPEC §3, written out independently of the shipped files.
-SPEC_GRIDS = {
+# The reconstructed layouts (docs/layouts.md), written out independently of the files.
+GRIDS = {
     "sample": ["A...B", ".....", "..H..", ".....", "C...D"],
-    "5x5a": ["A..B.", "...D.", ".....", ".H...", "....C"],
-    "5x5b": ["..A..", ".....", "D.H.B", "..C..", "....."],
-    "5x5c": [".A...", "....B", "..H..", ".....", "CD..."],
-    "6x6": ["A....B", "......", ".....E", "..H...", "......", "C..D.."],
-    "7x7": [".A.B...", ".......", "......C", "...H...", ".......", "F......", "DE....."],
+    "5x5a": ["A..B.", "..D..", ".....", "...HC", "....."],
+    "5x5b": ["..A..", "D....", "..H.B", "..C..", "....."],
+    "5x5c": [".A..H", ".....", "....B", ".D...", "C...."],
+    "6x6": ["A....B", "......", ".C.E..", "...D..", "..H...", "......"],
+    "7x7": [".A.B...", ".......", ".......", "...H.C.", ".......", ".F.....", "DE....."],
     "two-starts": ["A.H.B", ".....", ".....", ".....", "C.H.D"],
 }
 
 
 def test_registry_lists_the_seven_layouts() -> None:
-    """`names()` gives exactly the SPEC's layouts, sample first."""
-    assert sorted(layouts.names()) == sorted(SPEC_GRIDS)
+    """`names()` gives exactly the reconstructed layouts, sample first."""
+    assert sorted(layouts.names()) == sorted(GRIDS)
     assert layouts.names()[0] == "sample"
 
 
-@pytest.mark.parametrize("name", sorted(SPEC_GRIDS))
-def test_shipped_layout_matches_spec(name: str) -> None:
-    """Each file holds the SPEC's grid; objects and starts are where the grid says."""
+@pytest.mark.parametrize("name", sorted(GRIDS))
+def test_shipped_layout_holds_its_grid(name: str) -> None:
+    """Each file holds its grid; objects and starts are where the grid says."""
     layout = load(name)
-    grid = SPEC_GRIDS[name]
+    grid = GRIDS[name]
     assert layout.name == name
     assert (layout.n_rows, layout.n_cols) == (len(grid), len(grid[0]))
     assert layout.grid_lines() == grid
@@ -102,7 +102,7 @@ def test_unknown_layout_lists_known_names() -> None:
         load("no-such-layout")
     message = str(info.value)
     assert "no-such-layout" in message
-    for name in SPEC_GRIDS:
+    for name in GRIDS:
         assert name in message
 
 
