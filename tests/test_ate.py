@@ -81,34 +81,39 @@ def test_figure_3_3_observations_narrow_the_belief() -> None:
 
 
 def test_figure_3_3_rewards_dynamic() -> None:
-    """D: wait -1, human_X +100 in X's states and -100 in the others; terminal 0."""
+    """D: wait -1, human_X +100 in X's states; wrong elsewhere, -N x (100 + horizon x 1)
+    with N = 24 non-terminal states and horizon 7 + 2 (X, Y, Z have 7 actions); terminal 0."""
     m = figure_3_3()
     R = m.pomdp.R
+    wrong = -24 * (100 + 9)
     for task in FIGURE_3_3:
         for k in range(8):
             s = m.state(task, k)
             assert R[m.WAIT, s] == -1.0
             for other in FIGURE_3_3:
-                assert R[m.action_of(other), s] == (100.0 if other == task else -100.0)
+                assert R[m.action_of(other), s] == (100.0 if other == task else wrong)
     assert np.all(R[:, m.terminal] == 0.0)
+    assert any("-2616 = -24 states x (100 + horizon 9 x 1)" in line for line in m.pomdp.header)
 
 
 def test_figure_3_3_rewards_static_with_preference() -> None:
-    """S: assist_X pays 100 + (3 - rank X) where X is not the person's task, -100 where it
-    is; with preference Z, X, Y the ranks are Z 0, X 1, Y 2."""
+    """S (the dissertation's rule): assist the first preference while the person is on
+    another task, the second while it is on the first. Preference Z, X, Y: assist_Z is
+    right in X's and Y's states, assist_X in Z's; everything else is wrong."""
     m = figure_3_3("S", preference=["Z", "X"])
     R = m.pomdp.R
     assert m.pomdp.actions == ["wait", "assist_X", "assist_Y", "assist_Z"]
-    bonus = {"Z": 103.0, "X": 102.0, "Y": 101.0}
+    right = {"X": "Z", "Y": "Z", "Z": "X"}
     for task in FIGURE_3_3:
         for k in range(8):
             s = m.state(task, k)
             for other in FIGURE_3_3:
-                expected = -100.0 if other == task else bonus[other]
+                expected = 100.0 if other == right[task] else -24 * (100 + 9)
                 assert R[m.action_of(other), s] == expected
     assert np.all(R[:, m.terminal] == 0.0)
     default = figure_3_3("S").pomdp.R
-    assert default[1, m.state("Y", 0)] == 103.0  # by name: X is rank 0
+    assert default[m.action_of("X"), m.state("Y", 0)] == 100.0  # by name: X is rank 0
+    assert default[m.action_of("Y"), m.state("X", 0)] == 100.0
 
 
 def test_reward_parameters_are_used_and_written() -> None:
@@ -157,7 +162,8 @@ def test_tasks_subset_and_errors() -> None:
     m = build_ate_model(behaviours, "H", "S", tasks=["D", "B"])
     assert m.tasks == ["B", "D"] and m.pomdp.actions == ["wait", "assist_B", "assist_D"]
     assert m.pomdp.n_states == 5 + 5 + 2 + 1
-    assert m.pomdp.R[m.action_of("B"), m.state("D", 0)] == 102.0
+    assert m.pomdp.R[m.action_of("B"), m.state("D", 0)] == 100.0  # B first, D second
+    assert m.pomdp.R[m.action_of("D"), m.state("B", 0)] == 100.0
     with pytest.raises(AteError, match="no trajectory from H to E"):
         build_ate_model(behaviours, "H", "S", tasks=["E"])
     with pytest.raises(AteError, match="unknown ATE-POMDP variant"):

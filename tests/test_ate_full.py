@@ -57,12 +57,11 @@ def expected_sizes(layout: layouts.Layout) -> tuple[int, int]:
 # --------------------------------------------------------------------------- sizes
 
 
-def test_the_issues_counts() -> None:
-    """Sample: 16 trajectories and 113 states; 7x7: 36 and 281 (the issue's numbers)."""
+def test_sample_counts() -> None:
+    """Sample: the dissertation's 16 trajectories (l. 538), 16 x 6 + 16 + 1 = 113 states
+    (5 or 9 moves and a start state each, and one terminal)."""
     assert expected_sizes(layouts.load("sample")) == (16, 113)
-    assert expected_sizes(layouts.load("7x7")) == (36, 281)
     assert (len(full("sample").trajectories), full("sample").pomdp.n_states) == (16, 113)
-    assert (len(full("7x7").trajectories), full("7x7").pomdp.n_states) == (36, 281)
 
 
 @pytest.mark.parametrize("name", layouts.names())
@@ -142,17 +141,19 @@ def test_sample_transitions_observations_and_start() -> None:
 
 
 def test_sample_rewards_are_per_task_whatever_the_perspective() -> None:
-    """D: human_A +100 in tH_A_*, tB_A_*, tC_A_*, tD_A_*, -100 elsewhere. S: assist_X
-    -100 where X is the task or the perspective's (collected) object, else 100 + (4 - rank)."""
+    """D: human_A right (+100) in tH_A_*, tB_A_*, tC_A_*, tD_A_*, wrong elsewhere. S:
+    assist_X right where X is the first task by name that is neither the person's task
+    nor the perspective's (collected) object. Wrong is -N x (100 + horizon): N = 112
+    non-terminal states, horizon 9 + 2."""
     d, s = full("sample"), full("sample", "S")
-    bonus = {"A": 104.0, "B": 103.0, "C": 102.0, "D": 101.0}
+    wrong = -112 * (100 + 11)
     for state, name in enumerate(d.pomdp.states[:-1]):
         perspective, task, _ = name[1:].split("_")
         assert d.pomdp.R[d.WAIT, state] == -1.0
+        choice = next(x for x in "ABCD" if x not in (task, perspective))
         for x in "ABCD":
-            assert d.pomdp.R[d.action_of(x), state] == (100.0 if x == task else -100.0)
-            gone = x in (task, perspective)
-            assert s.pomdp.R[s.action_of(x), state] == (-100.0 if gone else bonus[x])
+            assert d.pomdp.R[d.action_of(x), state] == (100.0 if x == task else wrong)
+            assert s.pomdp.R[s.action_of(x), state] == (100.0 if x == choice else wrong)
     assert np.all(d.pomdp.R[:, d.terminal] == 0.0)
 
 
@@ -329,9 +330,9 @@ def test_bank_values_at_the_robots_start_beliefs_equal_expectimax(
                 f"{variant} {tasks} belief {i} over {where}: {v} vs {truth}"
             )
         if variant == "S" and tasks is None:
-            # certain the person is heading from H to A: assist B at once, 100 plus B's
-            # rank bonus (second by name of n tasks: n - 1); waiting only costs
+            # certain the person is heading from H to A (the first preference): assist B,
+            # the second, at once; waiting only costs
             point = np.zeros(m.pomdp.n_states)
             point[m.state("A", 1, "H")] = 1.0
-            assert brute(point, m.horizon) == pytest.approx(100.0 + len(m.tasks) - 1)
+            assert brute(point, m.horizon) == pytest.approx(100.0)
     assert len(bank) == len(task_sets)

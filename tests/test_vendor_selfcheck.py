@@ -32,6 +32,7 @@ from exact_values import (
 
 from atepomdp import layouts
 from atepomdp.ate.build import build_ate_model
+from atepomdp.ate.model import WAGERING
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.formats.pomdp_read import read_pomdp
 from atepomdp.pomdp.model import TabularPOMDP
@@ -65,10 +66,14 @@ CASES = {
 
 @cache
 def model(name: str) -> TabularPOMDP:
-    """Our problem file as read back, or a Sample ATE model (perspective H)."""
+    """Our problem file as read back, or a Sample ATE model (perspective H) with the ±100
+    rewards, whose vector sets stay small enough for a witness LP per vector (the
+    certainty penalty makes `wait` useful on every observation's states, and the sets
+    grow into the thousands)."""
     if name.startswith("ate-sample-"):
         behaviours = learn_behaviours(layouts.load("sample"))
-        return build_ate_model(behaviours, "H", name.rsplit("-", 1)[1]).pomdp
+        variant = name.rsplit("-", 1)[1]
+        return build_ate_model(behaviours, "H", variant, rewards=WAGERING).pomdp
     return read_pomdp(problem(name))
 
 

@@ -50,7 +50,7 @@ def build_ate_model(
         variant: ``D`` (the robot indicates the person's task) or ``S`` (its own).
         tasks: the tasks the model holds (default: every task from ``perspective``).
         rewards: the reward parameters (default `AteRewards()`).
-        preference: the robot's task order for S's bonus (rank 0 first; default by name);
+        preference: the robot's task order for S's choice (rank 0 first; default by name);
             tasks missing from it rank after the listed ones, by name.
         location_observations: observe (move, cell the person then stands in).
 
@@ -96,7 +96,7 @@ def build_full_ate_model(
         variant: ``D`` or ``S``.
         tasks: the tasks whose trajectories the model holds (default: all).
         rewards: the reward parameters (default `AteRewards()`).
-        preference: the robot's task order for S's bonus (as `build_ate_model`).
+        preference: the robot's task order for S's choice (as `build_ate_model`).
         perspectives: the perspectives it holds (default: every one of the layout).
         location_observations: observe (move, cell the person then stands in).
 
@@ -151,7 +151,7 @@ def ate_model_from_trajectories(
         perspective: the perspective of the dissertation's model, or `FULL`.
         variant: ``D`` or ``S``.
         rewards: the reward parameters (default `AteRewards()`).
-        preference: the robot's task order for S's bonus (rank 0 first).
+        preference: the robot's task order for S's choice (rank 0 first).
         layout: the layout's name, for the header and the manifest.
         location_observations: observe (move, cell the person then stands in).
         starts: a full model's perspectives whose k = 0 states carry the file's start
@@ -267,22 +267,30 @@ def _ate_pomdp(
     z_of = {name: z for z, name in enumerate(observations)}
     O[:, np.arange(n_s), [z_of[e] for e in emits]] = 1.0
     R = np.zeros((n_a, n_s))
-    n = len(tasks)
-    task_of = np.array([tasks.index(trajectories[o].task) for o in owner[:terminal]])
-    blocked = [trajectories[o].perspective for o in owner[:terminal]]
-    blocked_of = np.array([tasks.index(b) if b in tasks else -1 for b in blocked])
-    for x, task in enumerate(tasks):
-        mine = task_of == x
+    horizon = max(len(t) for t in trajectories) + 2
+    wrong = rewards.wrong_for(terminal, horizon)
+    for s in range(terminal):
+        trajectory = trajectories[owner[s]]
         if variant == "D":
-            R[1 + x, :terminal] = np.where(mine, rewards.correct, rewards.wrong)
+            right = trajectory.task
         else:
-            bonus = rewards.correct + rewards.rank_bonus * (n - order.index(task))
-            R[1 + x, :terminal] = np.where(mine | (blocked_of == x), rewards.wrong, bonus)
+            right = static_choice(order, trajectory.task, trajectory.perspective)
+        R[1:, s] = wrong
+        if right is not None:
+            R[1 + tasks.index(right), s] = rewards.correct
     R[0, :terminal] = rewards.wait
     start = np.zeros(n_s)
     firsts = [s for s in range(terminal) if emits[s] == NONE and start_of[owner[s]]]
     start[firsts] = 1.0 / len(firsts)
     return TabularPOMDP(states, actions, observations, T, O, R, 1.0, start)
+
+
+def static_choice(preference: Sequence[str], task: str, perspective: str) -> str | None:
+    """The task S assists while the person is on ``task`` from ``perspective``: its first
+    preference, or its second when the person is on the first (dissertation §4.1.2); a
+    perspective among the tasks is a collected object and is passed over as well. None
+    when no task is left to assist."""
+    return next((x for x in preference if x not in (task, perspective)), None)
 
 
 def _preference(tasks: list[str], preference: Sequence[str] | None) -> list[str]:
@@ -328,17 +336,30 @@ def _header_name(model: AteModel, index: int) -> str:
 
 
 def _reward_lines(model: AteModel) -> list[str]:
-    """The header's reward parameters (a full S model also penalises the perspective's task)."""
+    """The header's reward parameters: what makes a task action right, and the wrong
+    reward that makes acting before certainty never optimal."""
     r = model.rewards
+    states = model.terminal
+    wrong = r.wrong_for(states, model.horizon)
+    if r.wrong is None:
+        why = [
+            f"wrong {wrong:g} = -{states} states x ({r.correct:g} + horizon {model.horizon} "
+            f"x {abs(r.wait):g}): below any run of waits, so a task action comes only once",
+            "every state of the belief makes it right, under b_full as under b_partial",
+        ]
+    else:
+        why = [f"wrong {wrong:g} (as given; a b_full policy may act before certainty)"]
     if model.variant == "D":
         return [
-            f"rewards: wait {r.wait:g}, human_X {r.correct:g} if X is the person's "
-            f"task else {r.wrong:g}, terminal 0"
+            f"rewards: wait {r.wait:g}; human_X {r.correct:g} if X is the person's task, "
+            "else wrong; terminal 0",
+            *why,
         ]
-    also = " or the object the person stands on" if model.full else ""
+    also = " (a perspective's collected object counts as taken)" if model.full else ""
     return [
-        f"rewards: wait {r.wait:g}, assist_X {r.correct:g} + {r.rank_bonus:g} "
-        f"x (n - rank X) if X is not the person's task{also} else {r.wrong:g}, "
-        "terminal 0",
+        f"rewards: wait {r.wait:g}; assist_X {r.correct:g} if X is the first preference "
+        "and the person is on another task,",
+        f"  or X is the second and the person is on the first{also}, else wrong; terminal 0",
+        *why,
         f"preference (rank 0 first): {' '.join(model.preference)}",
     ]

@@ -13,12 +13,17 @@ Actions: ``wait`` and one per task, ``human_X`` (D, "the person is doing X") or
 state goes to terminal); a task action goes to terminal. Arriving in a state emits the
 move that led there (start states and terminal emit ``none``), or with location
 observations (dissertation App. B) the pair (move, cell the person then stands in), named
-``left_r2c1``. Rewards: ``wait`` −1; D ``human_X`` +100 in the states of every trajectory
-to X, −100 elsewhere; S ``assist_X`` +100 + (n − rank X) in the states of other tasks and
-−100 in X's own and, in a full model, in those of perspective X (that object is gone);
-everything in terminal 0. γ = 1, solved with horizon = longest trajectory + 2. The file's
-start belief is uniform over the k = 0 states of the start perspectives; the online phase
-sets its own beliefs (`atepomdp.ate.beliefs`).
+``left_r2c1``. Rewards: ``wait`` −1; a task action is *right* or *wrong* in each state. D:
+``human_X`` is right in the states of every trajectory to X. S (the dissertation's rule,
+§4.1.2): ``assist_X`` is right where X is the robot's first preference and the person is
+on another task, or X is its second preference and the person is on the first (in a full
+model a trajectory's perspective, a collected object, counts as taken too). Right pays
++100; wrong pays −L with L = N × (100 + horizon × 1) for the model's N non-terminal
+states, so a task action taken before every state of the belief makes it right is never
+optimal, under b_full as well as b_partial (`AteRewards`); terminal pays 0. γ = 1,
+solved with horizon = longest trajectory + 2. The file's start belief is uniform over the
+k = 0 states of the start perspectives; the online phase sets its own beliefs
+(`atepomdp.ate.beliefs`).
 """
 
 from __future__ import annotations
@@ -43,16 +48,34 @@ FULL = "full"  # the perspective of a model holding several perspectives
 
 @dataclass(frozen=True)
 class AteRewards:
-    """Reward parameters: waiting, a correct and a wrong task action, S's preference bonus.
+    """Reward parameters: waiting, a right task action, a wrong one.
 
-    In S, ``assist_X`` pays ``correct + rank_bonus * (n - rank(X))`` when X is not the
-    person's task, so among equally safe tasks the robot takes its most preferred one.
+    ``wrong=None`` (the default) is the certainty penalty: −N × (correct + horizon ×
+    |wait|) for a model of N non-terminal states. Every belief the robot meets is uniform
+    over its support (deterministic T and O keep it so), so a task action that is wrong
+    in some of its states is wrong with probability at least 1/N and its value is below
+    correct − N × (correct + horizon × |wait|) / N = −horizon × |wait|, the worst that
+    waiting to the horizon can cost: the optimal policy acts only with certainty, whatever
+    the initial belief. A number is used as given (the reading of ±100, under which a
+    b_full policy gambles).
     """
 
     wait: float = -1.0
     correct: float = 100.0
-    wrong: float = -100.0
-    rank_bonus: float = 1.0
+    wrong: float | None = None
+
+    def wrong_for(self, states: int, horizon: int) -> float:
+        """The reward of a wrong task action in a model of ``states`` non-terminal states
+        solved to ``horizon``."""
+        if self.wrong is not None:
+            return self.wrong
+        return -states * (self.correct + horizon * abs(self.wait))
+
+
+#: the ±100 reading: a wrong task action costs only as much as a right one pays, so a
+#: policy may wager on the likelier task before it is certain (Appendix B's "one correct
+#: and one incorrect intention" for two trajectories it cannot tell apart)
+WAGERING = AteRewards(wrong=-100.0)
 
 
 @dataclass(frozen=True)

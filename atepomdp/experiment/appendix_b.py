@@ -10,7 +10,10 @@ after each `wait` updates its belief with the person's move. The outcome is the 
 indicates and the number of waits before it (the time to indication). The per-start
 column uses the model of the true start (the dissertation's trial-and-error choice, made
 right); a third column is the start-agnostic model with location observations (move,
-cell), Appendix B's alternative.
+cell), Appendix B's alternative. The models use the ±100 rewards (`WAGERING`): Appendix B's
+robot indicates a task even when two trajectories cannot be told apart ("one correct and
+one incorrect intention inferred"), which the chapter 4 robots, certain before they act,
+never do.
 
 Models are solved by the grid (search) method seeded with their run-time beliefs (b_full
 and every b_partial(k)) through the solution cache by default; exact incprune does not
@@ -28,7 +31,7 @@ import numpy as np
 from atepomdp import layouts
 from atepomdp.ate.beliefs import b_partial, seeds
 from atepomdp.ate.build import build_ate_model, build_full_ate_model
-from atepomdp.ate.model import AteModel
+from atepomdp.ate.model import WAGERING, AteModel
 from atepomdp.ate.planning import Cache, exact_solver, grid_solver
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.errors import ExperimentError
@@ -198,9 +201,11 @@ def appendix_b(method: str = "grid", time_limit: float = 60.0, cache: Cache = Tr
     layout = layouts.load(LAYOUT)
     behaviours = learn_behaviours(layout)
     starts = layout.start_names
-    agnostic = build_full_ate_model(behaviours, "D", perspectives=starts)
-    located = build_full_ate_model(behaviours, "D", perspectives=starts, location_observations=True)
-    per_start = {s: build_ate_model(behaviours, s, "D") for s in starts}
+    agnostic = build_full_ate_model(behaviours, "D", rewards=WAGERING, perspectives=starts)
+    located = build_full_ate_model(
+        behaviours, "D", rewards=WAGERING, perspectives=starts, location_observations=True
+    )
+    per_start = {s: build_ate_model(behaviours, s, "D", rewards=WAGERING) for s in starts}
 
     policies, times = {}, {}
     for key, model in (("agnostic", agnostic), ("located", located)):
