@@ -46,6 +46,7 @@ def fake_simulate(config: Configuration, episodes: int, seed: int) -> pd.DataFra
                     total_time=completion + config.collision_cost * collisions,
                     collisions=collisions,
                     resets=0,
+                    uncertain=0,
                 )
             )
     return pd.DataFrame(rows)

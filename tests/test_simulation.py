@@ -160,13 +160,15 @@ def test_ate_s_with_arranged_order_is_refused_with_the_reason():
         simulate("sample", team="telepath")
 
 
-def test_distance_robot_infers_only_from_shrinking_distances(sample):
-    """Threshold 0: the person must stand on an object; it only ever reaches its own."""
+def test_distance_robot_with_threshold_zero_never_infers(sample):
+    """Threshold 0: no distance is below it, so the robot never selects; the person does
+    every task."""
     layout, behaviours = sample
     frame = simulate(layout, team="distance", episodes=10, threshold=0, behaviours=behaviours)
     for _, episode in frame.groupby("episode"):
         done = [t for c in episode["completed"] if c for t in c.split(",")]
         assert sorted(done) == layout.tasks
+    assert (frame.loc[frame["teammate"] == "robot", "tasks"] == 0).all()
 
 
 @pytest.mark.parametrize("belief", ["partial", "full"])
@@ -220,20 +222,30 @@ def test_summary_has_mean_and_population_sigma(sample):
     assert pd.isna(table.loc[("Total Time", "mean"), "human2"])
 
 
-def test_distance_robot_reads_one_step_of_the_person(sample):
-    """H (2,2) -> (2,1): A and C both shrink from 4 to 3 <= 3; the tie goes to A by name."""
+def test_distance_robot_infers_by_distance_below_the_threshold(sample):
+    """Random order, threshold 3: at (2,1) A and C are 3 away (not below 3): nothing; at
+    (2,0) both are 2: A by name, and the robot (at H, every task 4 away) picks B by name;
+    A stays on its list. Arranged order ["C", "A", "D", "B"]: only C (the next task) is a
+    candidate, inferred once the person is 1 away, at (3,0); it then picks A, after C."""
     from atepomdp.simulation.robots import DistanceRobot
     from atepomdp.simulation.world import Body, View
 
     layout, behaviours = sample
-    for arranged, expected in ((False, "B"), (True, "D")):
-        world = World(layout, behaviours, ["C", "A", "D", "B"], arranged=arranged)
-        robot = DistanceRobot("robot", threshold=3)
-        robot.begin(world, Body("robot", (2, 2), "H"), np.random.default_rng(0))
-        still = View(1, world, robot.body, None, (2, 2), (2, 2), "H", 0)
-        assert robot.think(still) is None  # nothing shrank
-        moved = View(2, world, robot.body, "left", (2, 1), (2, 2), "H", 0)
-        # random order: nearest other task to the robot at H (all at 4) by name: B;
-        # arranged: A leaves its list and the task after A in the order is D
-        assert robot.think(moved) == expected
-        assert ("A" in robot.todo) is (not arranged)
+
+    def view(t: int, cell: tuple[int, int], before: tuple[int, int]) -> View:
+        return View(t, world, robot.body, "left", cell, before, "H", 0)
+
+    world = World(layout, behaviours, ["C", "A", "D", "B"], arranged=False)
+    robot = DistanceRobot("robot", threshold=3)
+    robot.begin(world, Body("robot", (2, 2), "H"), np.random.default_rng(0))
+    assert robot.think(view(1, (2, 2), (2, 2))) is None
+    assert robot.think(view(2, (2, 1), (2, 2))) is None
+    assert robot.think(view(3, (2, 0), (2, 1))) == "B"
+    assert robot.todo == ["A", "C", "D"]
+
+    world = World(layout, behaviours, ["C", "A", "D", "B"], arranged=True)
+    robot = DistanceRobot("robot", threshold=3)
+    robot.begin(world, Body("robot", (2, 2), "H"), np.random.default_rng(0))
+    assert robot.think(view(3, (2, 0), (2, 1))) is None  # C is 2 away
+    assert robot.think(view(4, (3, 0), (2, 0))) == "A"
+    assert robot.todo == ["B", "D"]

@@ -1,5 +1,5 @@
-"""Location observations in the online phase (issue 6, item 4): the ATE robots observe the
-person's (move, cell after the move). Sample and Two-Starts only, solved by the default
+"""Location observations in the online phase: the ATE robots observe the person's (move,
+cell after the move). Sample and Two-Starts only, solved by the default
 methods (auto: incprune up to 25 states, else grid) into a temporary cache (or
 $ATEPOMDP_CACHE)."""
 
@@ -210,16 +210,18 @@ def _start_agnostic(banks, location: bool) -> list[tuple[int, str, bool]]:
 
 def test_two_starts_location_observations_tell_the_starts_apart(banks) -> None:
     """Appendix B: H1->A and H2->C are both `left left collect` (as are H1->B and H2->D).
-    Without locations the start-agnostic robot names the wrong one of such a pair; with
-    (move, cell) observations it is never wrong."""
+    Without locations the start-agnostic robot, which acts only when certain, can never
+    name the intention of such a pair; with (move, cell) observations it can, and it is
+    never wrong either way."""
     b = behaviours("two-starts")
     assert b.of("H1", "A").moves == b.of("H2", "C").moves
     assert b.of("H1", "B").moves == b.of("H2", "D").moves
     without = _start_agnostic(banks, location=False)
     with_locations = _start_agnostic(banks, location=True)
     assert without and with_locations
-    assert any(not right for _, _, right in without)
+    assert all(right for _, _, right in without)
     assert all(right for _, _, right in with_locations)
+    assert len(with_locations) > len(without)
 
 
 def test_location_observations_are_deterministic(banks) -> None:

@@ -171,6 +171,7 @@ def run_episode(
             f"resets {sum(r.resets for r in robots)}"
         )
     resets = sum(r.resets for r in robots)
+    uncertain = sum(r.uncertain for r in robots)
     return [
         {
             "teammate": mate.name,
@@ -183,6 +184,7 @@ def run_episode(
             "total_time": total,
             "collisions": collisions,
             "resets": resets,
+            "uncertain": uncertain,
             "completed": ",".join(done_by[mate.name]),
         }
         for mate in team
@@ -227,15 +229,17 @@ def _turn_of_robot(
         # Nothing left to claim: whoever took the last task completes it and the
         # other teammate idles (dissertation §4.1.2), so it cannot collide on it.
         return "idle", "", None
+    robot.counted = True
     task = robot.think(view)
     note = robot.note
+    kind = "think" if robot.counted else "warn"
     if task is None:
-        return "think", note, None
+        return kind, note, None
     why = world.collision(task)
     if why is not None:
-        return "think", f"{note} -> COLLISION on {task} ({why})", task
+        return kind, f"{note} -> COLLISION on {task} ({why})", task
     world.claim(body, task)
-    return "think", f"{note} -> {task}", None
+    return kind, f"{note} -> {task}", None
 
 
 def _describe_move(body: Body, task: str | None, label: str, done_by: dict[str, list[str]]) -> str:

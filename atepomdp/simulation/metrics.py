@@ -2,8 +2,9 @@
 
 The episode frame has one row per episode and teammate: ``tasks``, ``thinking``,
 ``acting``, ``warning``, ``idle`` steps of that teammate, the episode's ``total_time``,
-``collisions`` and ``resets`` (repeated on each of its rows), and ``completed``, the tasks
-that teammate completed in order. σ is the population standard deviation (ddof = 0), which
+``collisions``, ``resets`` and ``uncertain`` (task actions an ATE robot took before its
+belief made them certainly right; repeated on each of its rows), and ``completed``, the
+tasks that teammate completed in order. σ is the population standard deviation (ddof = 0), which
 is what the dissertation's tables show (e.g. 2.15 ± 0.36 over 20 episodes is p = 0.15).
 """
 
@@ -25,6 +26,7 @@ EPISODE_COLUMNS: tuple[str, ...] = (
     "total_time",
     "collisions",
     "resets",
+    "uncertain",
     "completed",
 )
 
@@ -37,6 +39,7 @@ METRICS: tuple[tuple[str, str, bool], ...] = (
     ("Total Time", "total_time", False),
     ("Collisions", "collisions", False),
     ("Resets", "resets", False),
+    ("Uncertain indications", "uncertain", False),
 )
 
 

@@ -8,7 +8,9 @@ same for everyone and lives in the loop (`World.act`): one move of the chosen ta
 trajectory per step. A new robot is a new class (`atepomdp.simulation.robots`) and a
 line in the team registry (`atepomdp.simulation.teams`), not a new branch in the loop.
 
-Each think leaves a one-line ``note`` (what it saw, believed, chose) for ``--trace``.
+Each think leaves a one-line ``note`` (what it saw, believed, chose) for ``--trace``, and
+may clear ``counted``: a re-pick in the warning step that the dissertation does not count
+as thinking time (the loop then books the step as the robot's share of the warning).
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ class Teammate(ABC):
         self.name = name
         self.note = ""
         self.resets = 0
+        self.uncertain = 0  # ATE robots: task actions taken before certainty
+        self.counted = True  # whether this step's think counts as thinking time
 
     def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
         """Start an episode: the teammate's body, the world and the episode's generator."""
@@ -39,6 +43,7 @@ class Teammate(ABC):
         self.rng = rng
         self.note = ""
         self.resets = 0
+        self.uncertain = 0
 
     def idle(self, view: View) -> bool:
         """Whether there is nothing left for it to choose (it idles this step)."""

@@ -151,7 +151,16 @@ class BeliefRobot(Robot):
         mass = self._mass()
         person = task if self.variant == "D" else self._most_likely()
         self.indications.append((view.t, task, person, mass[person], self.seen))
+        if not self._certain(action):
+            self.uncertain += 1
         return self._indicated(view, task, name, person, mass)
+
+    def _certain(self, action: int) -> bool:
+        """Whether the task action is right in every state its belief holds (D: the
+        person's task is X; S: X is the dissertation's choice, whatever the person does)."""
+        assert self.model is not None and self.b is not None
+        held = np.flatnonzero(self.b > 1e-12)
+        return bool(np.all(self.model.pomdp.R[action, held] == self.model.rewards.correct))
 
     def _pick(self, inferred: str | None, why: str) -> str | None:
         """Select a task from the list: nearest (random order) or next in order after X."""
@@ -225,9 +234,13 @@ class AteRobot(BeliefRobot):
     perspective (see the module)."""
 
     def _prepare(self, view: View) -> str | None:
-        """A new thinking phase starts with the model of the perspective it believes the
-        person is on; when its list fits none of that model's trajectories the person is
+        """A new thinking phase starts with the model of the perspective the person is on:
+        for D the object it indicated last, for S the person's true perspective (its
+        assisting actions say nothing of where the person is, dissertation l. 713 and
+        1137); when its list fits none of that model's trajectories the person is
         elsewhere: a reset to the true perspective."""
+        if self.b is None and self.variant == "S":
+            self.perspective = view.person_place
         if self.b is None and not self._initialise(view, self.perspective, reset=False):
             self.resets += 1
             if not self._initialise(view, view.person_place, reset=True):
@@ -237,16 +250,20 @@ class AteRobot(BeliefRobot):
     def _indicated(
         self, view: View, task: str, name: str, person: str, mass: dict[str, float]
     ) -> str | None:
-        """D: X leaves its list, it picks a task itself; S: it does X. Either way its next
-        model is the person's task's perspective."""
+        """D: X leaves its list, it picks a task itself, and its next model is X's
+        perspective. S: it does X; the person's task leaves its list only when its belief
+        holds that task alone."""
         self.inferred = person
-        self.perspective = person
         self.b = None
-        if person in self.todo:
-            self.todo.remove(person)
         if self.variant == "D":
+            self.perspective = person
+            if person in self.todo:
+                self.todo.remove(person)
             return self._pick(task, name)
-        self.note = f"{name}: does {task}, person likely on {person}"
+        held = [t for t, m in mass.items() if m > 1e-12]
+        if len(held) == 1 and held[0] in self.todo:
+            self.todo.remove(held[0])
+        self.note = f"{name}: does {task}, person on {'/'.join(held)}"
         return self.select(task)
 
     def _initialise(self, view: View, perspective: str, reset: bool) -> bool:
