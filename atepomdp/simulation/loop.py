@@ -5,7 +5,8 @@ Discrete steps t = 1, 2, …; in each step every teammate does one thing, the pe
 (in team order), then the robot: *think* (select a task), *act* (one move of the task's
 trajectory; ``collect`` completes it), *warn* (the person's next c steps after the robot
 selected a task that is completed, claimed by the person or, in arranged order, not the
-next unclaimed one: a *collision*; the robot re-thinks in the warning step) or *idle*
+next unclaimed one: a *collision*; the robot re-thinks in the warning step, which for
+Distance is booked as the robot's share of the warning, not as thinking) or *idle*
 (nothing left to choose). The episode ends in the step its last task is completed; that
 step is the total time, and nobody acts after it.
 
@@ -37,6 +38,7 @@ from atepomdp.errors import SimulationError
 from atepomdp.layouts import Layout
 from atepomdp.simulation import teams
 from atepomdp.simulation.metrics import episode_frame
+from atepomdp.simulation.robots.ate import DEFAULT_TIMING, TIMINGS
 from atepomdp.simulation.teammate import Teammate
 from atepomdp.simulation.teams import Banks
 from atepomdp.simulation.world import ORDERS, Body, View, World
@@ -59,6 +61,7 @@ class SimulationConfig:
     method: str = "auto"  # how ATE models are solved (`atepomdp.ate.planning.STRATEGIES`)
     binary: str | None = None  # the pomdp-solve to run (default: the vendored build)
     location_observations: bool = False  # ATE teams: observe (move, cell)
+    timing: str = DEFAULT_TIMING  # ATE teams: when a certain belief is acted on (`TIMINGS`)
 
     def check(self) -> None:
         """SimulationError for a team, order, belief or option the simulation does not
@@ -77,6 +80,10 @@ class SimulationConfig:
                 f"{team.label} runs in random order only: it selects tasks by its own "
                 "preference and cannot uphold an arranged order without certainty of the "
                 "person's task (dissertation §4.1.2)"
+            )
+        if self.timing not in TIMINGS:
+            raise SimulationError(
+                f"unknown timing {self.timing!r} (timings: {', '.join(TIMINGS)})"
             )
         if self.method not in STRATEGIES:
             raise SimulationError(
@@ -221,6 +228,9 @@ def _turn_of_robot(
 ) -> tuple[str, str, str | None]:
     """A robot's step: act on its task, else idle or think; the selection may collide."""
     body = robot.body
+    if body.busy and robot.owed_thinking > 0:
+        robot.owed_thinking -= 1  # the indicating action after a selection made at once
+        return "think", f"indicates, then does {body.task}", None
     if body.busy:
         task = body.task
         move = world.act(body)
@@ -229,10 +239,10 @@ def _turn_of_robot(
         # Nothing left to claim: whoever took the last task completes it and the
         # other teammate idles (dissertation §4.1.2), so it cannot collide on it.
         return "idle", "", None
-    robot.counted = True
+    robot.booked = "think"
     task = robot.think(view)
     note = robot.note
-    kind = "think" if robot.counted else "warn"
+    kind = robot.booked
     if task is None:
         return kind, note, None
     why = world.collision(task)

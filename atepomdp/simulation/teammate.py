@@ -9,8 +9,11 @@ trajectory per step. A new robot is a new class (`atepomdp.simulation.robots`) a
 line in the team registry (`atepomdp.simulation.teams`), not a new branch in the loop.
 
 Each think leaves a one-line ``note`` (what it saw, believed, chose) for ``--trace``, and
-may clear ``counted``: a re-pick in the warning step that the dissertation does not count
-as thinking time (the loop then books the step as the robot's share of the warning).
+may say how the step is booked (``booked``): ``think`` (thinking time, the default),
+``warn`` (a re-pick in the warning step that the dissertation does not count as thinking:
+the robot's share of the warning) or ``idle`` (a step in which a timing rule has it do
+nothing). A robot that selects a task may owe thinking steps before it acts
+(``owed_thinking``: an indicating action executed in the step after its selection).
 """
 
 from __future__ import annotations
@@ -34,7 +37,8 @@ class Teammate(ABC):
         self.note = ""
         self.resets = 0
         self.uncertain = 0  # ATE robots: task actions taken before certainty
-        self.counted = True  # whether this step's think counts as thinking time
+        self.booked = "think"  # how the loop books this step's think: think, warn or idle
+        self.owed_thinking = 0  # thinking steps still to spend after a selection
 
     def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
         """Start an episode: the teammate's body, the world and the episode's generator."""
@@ -44,6 +48,7 @@ class Teammate(ABC):
         self.note = ""
         self.resets = 0
         self.uncertain = 0
+        self.owed_thinking = 0
 
     def idle(self, view: View) -> bool:
         """Whether there is nothing left for it to choose (it idles this step)."""

@@ -184,7 +184,8 @@ def _ate(robot: type[AteRobot] | type[FullAteRobot]) -> RobotFactory:
         else:
             solve = solver_for(config.method, binary=config.binary)
             bank = bank_for(setup.behaviours, name, solve=solve)
-        return robot("robot", bank, config.belief or "partial", config.location_observations)
+        belief = config.belief or "partial"
+        return robot("robot", bank, belief, config.location_observations, config.timing)
 
     return make_robot
 

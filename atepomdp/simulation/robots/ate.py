@@ -50,8 +50,37 @@ from atepomdp.simulation.whereabouts import Stages, Whereabouts
 from atepomdp.simulation.world import Body, View, World
 
 
+#: when a robot acts on the belief that makes a task action right (see `BeliefRobot`)
+TIMINGS: tuple[str, ...] = (
+    "next-step",
+    "same-step",
+    "same-step-late-start",
+    "next-step-model-step",
+)
+DEFAULT_TIMING = "same-step"
+
+
 class BeliefRobot(Robot):
-    """A robot with a belief over an ATE-POMDP's states, acting on its solved policy."""
+    """A robot with a belief over an ATE-POMDP's states, acting on its solved policy.
+
+    ``timing`` says when it acts on a belief that makes a task action right, the
+    readings of the dissertation that the timing study compares:
+
+    - ``same-step`` (the default): it selects its task in the step its belief becomes
+      certain ("the robot selects tasks in the same time step when it has estimated the
+      intention", l. 645) and executes the indicating action in its next step, booked as
+      thinking ("will execute the indicating action in the next time step", l. 759); on
+      Sample under b_partial it never loses the last task to the person (the tables'
+      40 of 40 even splits) and S's totals are its thinking + acting, as in table 4.1;
+    - ``next-step``: the task action is its policy's action in its next step, after the
+      person's turn in that step ("The human thinks before the robot in the next time
+      step", l. 761): a person who has just finished may take the task it would have
+      selected;
+    - ``same-step-late-start``: the same, and its first step of the episode (the person
+      thinks, there is nothing to see) is not booked as thinking;
+    - ``next-step-model-step``: ``next-step``, and before each later thinking phase one
+      step loads the next model (booked idle).
+    """
 
     def __init__(
         self,
@@ -59,10 +88,14 @@ class BeliefRobot(Robot):
         policies: PolicyBank[AteModel],
         belief: str = "partial",
         location_observations: bool = False,
+        timing: str = DEFAULT_TIMING,
     ) -> None:
         super().__init__(name)
         if belief not in BELIEFS:
             raise SimulationError(f"belief must be 'partial' or 'full', not {belief!r}")
+        if timing not in TIMINGS:
+            raise SimulationError(f"unknown timing {timing!r} (timings: {', '.join(TIMINGS)})")
+        self.timing = timing
         self.policies = policies
         self.belief_kind = belief
         self.variant: str = policies.variant
@@ -81,11 +114,15 @@ class BeliefRobot(Robot):
         self.seen = 0  # observations since the belief was (re-)initialised
         # (t, task action's task, the person's task it infers, that task's mass, seen)
         self.indications: list[tuple[int, str, str, float, int]] = []
+        self.phases = 0  # thinking phases ended by a task action so far
+        self.loaded = False  # `next-step-model-step`: the next model is loaded
+        self.seen_now = False  # the last task action came after this step's observation
 
     def warned(self, task: str, view: View) -> None:
         """Pick again (without inference) in the warning step."""
         self.own.discard(task)
         self.repick = True
+        self.owed_thinking = 0
 
     def select(self, task: str | None) -> str | None:
         """Take ``task`` off its list; it is its own unless a warning says otherwise."""
@@ -98,10 +135,18 @@ class BeliefRobot(Robot):
         if self.repick:
             self.repick = False
             return self._pick(self.inferred, "after the warning")
+        if self.timing == "next-step-model-step" and self.phases and not self.loaded:
+            self.loaded = True
+            self.booked = "idle"
+            self.note = "loads the next model"
+            return None
         why = self._prepare(view)
         if why is not None:
             return self._pick(self.inferred, why)
-        return self._act(view)
+        chosen = self._act(view)
+        if chosen is None and view.t == 1 and self.timing == "same-step-late-start":
+            self.booked = "idle"  # the person thinks first: nothing to see yet
+        return chosen
 
     @abstractmethod
     def _prepare(self, view: View) -> str | None:
@@ -139,12 +184,31 @@ class BeliefRobot(Robot):
         self.model, self.policy = model, policy
 
     def _act(self, view: View) -> str | None:
-        """Act on the policy at the current belief: observe on ``wait``, else indicate."""
+        """Act on the policy at the current belief: observe on ``wait``, else indicate.
+        With a ``same-step`` timing a belief that this step's observation makes certain
+        is acted on at once, and the indicating action is owed for the next step."""
         assert self.model is not None and self.policy is not None and self.b is not None
         action = int(self.policy.action(self.b))
+        same_step = self.timing.startswith("same-step")
+        self.seen_now = False  # whether the belief already holds this step's move
         if action == AteModel.WAIT:
             self._wait(view)
-            return None
+            if not same_step or self.b is None or self.policy is None:
+                return None
+            action = int(self.policy.action(self.b))
+            if action == AteModel.WAIT:
+                return None
+            self.seen_now = True
+        chosen = self._task_action(view, action)
+        if same_step and chosen is not None:
+            self.owed_thinking = 1
+        return chosen
+
+    def _task_action(self, view: View, action: int) -> str | None:
+        """Take the policy's task action: record it as an indication and select."""
+        assert self.model is not None and self.b is not None
+        self.phases += 1
+        self.loaded = False
         task = self.model.task_of(action)
         assert task is not None
         name = self.model.pomdp.actions[action]
@@ -365,9 +429,11 @@ class FullAteRobot(BeliefRobot):
         return self.select(task)
 
     def whereabouts_of_belief(self) -> Whereabouts:
-        """Its current belief as whereabouts (the person before this step's move)."""
+        """Its current belief as whereabouts (the person before this step's move, or
+        before the next step's when the belief already holds this one's)."""
         assert self.model is not None and self.b is not None
-        return Whereabouts.from_belief(self.model, self.b, self.world.t, self.world.behaviours)
+        t = self.world.t + (1 if self.seen_now else 0)
+        return Whereabouts.from_belief(self.model, self.b, t, self.world.behaviours)
 
     def _just_collected(self) -> bool:
         """Whether its belief holds only trajectory ends (the person collected at the last

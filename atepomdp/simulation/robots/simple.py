@@ -67,7 +67,7 @@ class DistanceRobot(Robot):
         again at no counted cost."""
         if self.repick:
             self.repick = False
-            self.counted = False
+            self.booked = "warn"
             chosen = self._choose(self.inferred)
             self.note = f"picks again after the warning: {chosen}"
             return self.select(chosen)
