@@ -22,6 +22,7 @@ from atepomdp.cli.options import ate_method_option, layout_argument, pomdp_solve
 from atepomdp.errors import SimulationError
 from atepomdp.layouts import Layout
 from atepomdp.simulation import SimulationConfig, format_summary, simulate, summary, teams
+from atepomdp.simulation.robots.ate import DEFAULT_TIMING, TIMINGS
 from atepomdp.simulation.world import ORDERS
 
 
@@ -78,6 +79,13 @@ from atepomdp.simulation.world import ORDERS
     is_flag=True,
     help="ATE teams: observe the person's (move, cell after the move), e.g. left_r2c1.",
 )
+@click.option(
+    "--timing",
+    type=click.Choice(TIMINGS),
+    default=DEFAULT_TIMING,
+    show_default=True,
+    help="ATE teams: when the robot acts on a certain belief (the timing study's readings).",
+)
 def command(
     layout: Layout,
     team: str,
@@ -92,6 +100,7 @@ def command(
     method: str,
     binary: str | None,
     location_observations: bool,
+    timing: str,
 ) -> None:
     """Simulate a team on LAYOUT (a shipped name or a layout file) and summarise it."""
     chosen = teams.get(team)
@@ -117,6 +126,7 @@ def command(
         method=method,
         binary=binary,
         location_observations=location_observations,
+        timing=timing,
     )
     try:
         config.check()

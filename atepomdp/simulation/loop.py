@@ -82,9 +82,7 @@ class SimulationConfig:
                 "person's task (dissertation §4.1.2)"
             )
         if self.timing not in TIMINGS:
-            raise SimulationError(
-                f"unknown timing {self.timing!r} (timings: {', '.join(TIMINGS)})"
-            )
+            raise SimulationError(f"unknown timing {self.timing!r} (timings: {', '.join(TIMINGS)})")
         if self.method not in STRATEGIES:
             raise SimulationError(
                 f"unknown method {self.method!r} (methods: {', '.join(STRATEGIES)})"

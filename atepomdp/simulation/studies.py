@@ -5,7 +5,10 @@ of the move alone) do, per layout, to the ATE-POMDP (D) robot under ``b_partial`
 ``b_full`` and to the full-model robot ``ate-d-full``: its thinking time, how often its
 indications name the person's true task (from the world's events: the task the person
 was on when the robot indicated, see `true_task`), collisions, resets, total time, and
-the sizes and solve times of the models its policy bank solved.
+the sizes and solve times of the models its policy bank solved. `timing_study` compares
+the robot timings (`atepomdp.simulation.robots.ate.TIMINGS`) on Sample's b_partial ATE
+tables: thinking time, total time, the steps that are neither, and how often the robot
+does half the tasks.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from atepomdp.pomdp.protocols import PolicyBank
 from atepomdp.simulation import teams
 from atepomdp.simulation.loop import SimulationConfig, simulate
 from atepomdp.simulation.robots import BeliefRobot
+from atepomdp.simulation.robots.ate import TIMINGS
 from atepomdp.simulation.teammate import Teammate
 from atepomdp.simulation.world import World
 from atepomdp.solver.pomdpsolve import Solution
@@ -205,3 +209,77 @@ def location_study(
                     }
                 )
     return pd.DataFrame(rows, columns=list(LOCATION_COLUMNS))
+
+
+#: the (team, belief, order) runs of the timing study: Sample's b_partial ATE tables
+TIMING_RUNS: tuple[tuple[str, str, str], ...] = (
+    ("ate-d", "partial", "random"),
+    ("ate-d", "partial", "arranged"),
+    ("ate-s", "partial", "random"),
+)
+TIMING_COLUMNS: tuple[str, ...] = (
+    "timing",
+    "team",
+    "belief",
+    "order",
+    "episodes",
+    "thinking",
+    "thinking_sd",
+    "total",
+    "total_sd",
+    "extra",
+    "even",
+)
+
+
+def timing_study(
+    episodes: int = 400,
+    seed: int = 0,
+    layout: str = "sample",
+    timings: Iterable[str] = TIMINGS,
+    policies: Callable[[str], PolicyBank[AteModel]] | None = None,
+) -> pd.DataFrame:
+    """What each robot timing does to Sample's b_partial ATE teams: one row per timing
+    and run of `TIMING_RUNS`.
+
+    ``thinking`` and ``total`` are the robot's mean thinking time and the mean total time
+    (with σ), ``extra`` the mean of total − robot thinking − robot acting (the steps the
+    robot spends neither thinking nor acting: 1.0 in the dissertation's D columns), and
+    ``even`` the share of episodes the robot and the person split 2/2 (all 40 in the
+    dissertation's tables 4.1 and 4.2).
+    """
+    chosen = layouts.load(layout)
+    behaviours = learn_behaviours(chosen)
+    banks: dict[str, PolicyBank[AteModel]] = {}
+
+    def bank(name: str) -> PolicyBank[AteModel]:
+        """One bank per name for every timing (given, or solved through the cache)."""
+        if name not in banks:
+            banks[name] = policies(name) if policies is not None else bank_for(behaviours, name)
+        return banks[name]
+
+    rows = []
+    for timing in timings:
+        for team, belief, order in TIMING_RUNS:
+            config = SimulationConfig(
+                team=team, belief=belief, order=order, episodes=episodes, seed=seed, timing=timing
+            )
+            frame = simulate(chosen, config, behaviours=behaviours, policies=bank)
+            robot = frame[frame["role"] == "robot"]
+            extra = robot["total_time"] - robot["thinking"] - robot["acting"]
+            rows.append(
+                {
+                    "timing": timing,
+                    "team": team,
+                    "belief": belief,
+                    "order": order,
+                    "episodes": episodes,
+                    "thinking": float(robot["thinking"].mean()),
+                    "thinking_sd": float(robot["thinking"].std(ddof=0)),
+                    "total": float(robot["total_time"].mean()),
+                    "total_sd": float(robot["total_time"].std(ddof=0)),
+                    "extra": float(extra.mean()),
+                    "even": float((robot["tasks"] * 2 == len(chosen.tasks)).mean()),
+                }
+            )
+    return pd.DataFrame(rows, columns=list(TIMING_COLUMNS))

@@ -49,7 +49,6 @@ from atepomdp.simulation.teammate import Robot
 from atepomdp.simulation.whereabouts import Stages, Whereabouts
 from atepomdp.simulation.world import Body, View, World
 
-
 #: when a robot acts on the belief that makes a task action right (see `BeliefRobot`)
 TIMINGS: tuple[str, ...] = (
     "next-step",
