@@ -9,7 +9,7 @@ SOLVER := vendor/pomdp-solve/build/pomdp-solve
 JOBS   ?= 2
 RESULTS ?= results
 
-.PHONY: setup solver test lint bench reproduce clean
+.PHONY: setup solver test lint bench reproduce fidelity clean
 
 setup: $(STAMP) solver
 
@@ -37,6 +37,12 @@ bench: setup
 
 reproduce: setup
 	$(PY) -m atepomdp reproduce --out $(RESULTS) --jobs $(JOBS)
+
+# the comparison with the dissertation's tables at 300 episodes per configuration, so a
+# departure can be told from sampling noise (the tables keep the dissertation's 20)
+FIDELITY_EPISODES ?= 300
+fidelity: setup
+	$(PY) -m atepomdp reproduce --out $(RESULTS) --jobs $(JOBS) --fidelity-episodes $(FIDELITY_EPISODES)
 
 clean:
 	$(MAKE) -C vendor/pomdp-solve clean

@@ -221,6 +221,7 @@ def test_write_report_files(frame: pd.DataFrame, tmp_path: Path) -> None:
     for heading in (
         "## Solved models",
         "## Sample gridworld against the dissertation",
+        "## Fidelity: this reproduction against the dissertation's tables",
         "## Findings of §4.3",
         "## Tables",
         "## Figures",
@@ -231,9 +232,12 @@ def test_write_report_files(frame: pd.DataFrame, tmp_path: Path) -> None:
             assert (out / "tables" / f"{stem}{suffix}").is_file()
     pngs = sorted((out / "figures").glob("*.png"))
     assert [p.name for p in pngs] == [
+        "fidelity-z.png",
         "fig4.11-sample-collision-cost.png",
         "fig4.4-sample-total-time.png",
     ]
+    cells = pd.read_csv(out / "fidelity.csv", keep_default_na=False)
+    assert set(cells["table"].astype(str)) == {"4.1", "4.2"}
     assert all(p.read_bytes()[:8] == PNG for p in pngs)
     assert (out / "models" / "m1.alpha").read_text() == "0\n1 2\n\n"
     sweep_csv = pd.read_csv(out / "sweep.csv", keep_default_na=False)

@@ -136,6 +136,15 @@ class _Bars:
     help="Seconds of exact incprune per model before the grid method is used.",
 )
 @click.option(
+    "--fidelity-episodes",
+    type=click.IntRange(min=1),
+    default=20,
+    show_default=True,
+    help="Episodes of the comparison with the dissertation's tables (and the timing "
+    "study); other than --episodes, the configurations are run again with as many, so a "
+    "departure can be told from sampling noise. The tables keep --episodes.",
+)
+@click.option(
     "--location-study/--no-location-study",
     "location",
     default=True,
@@ -152,11 +161,13 @@ def command(
     seed: int,
     costs: tuple[int, ...],
     budget: float,
+    fidelity_episodes: int,
     location: bool,
 ) -> None:
     """Run chapter 4's experiments and write tables, figures and report.md into OUT."""
     from atepomdp.experiment.reproduction import Plan, run_reproduction
     from atepomdp.report.build import write_report
+    from atepomdp.report.fidelity import fidelity_shares
 
     verbosity = (ctx.obj or {}).get("verbosity", 0)
     started = time.perf_counter()
@@ -170,6 +181,7 @@ def command(
         costs=costs,
         budget=budget,
         location_study=location,
+        fidelity_episodes=fidelity_episodes,
     )
     try:
         done = run_reproduction(plan, progress=bars)
@@ -188,6 +200,9 @@ def command(
         appendix_b=done.appendix_b,
         location=done.location,
         location_note=done.location_note,
+        fidelity=done.fidelity,
+        fidelity_episodes=fidelity_episodes,
+        timing=done.timing,
     )
     done.seconds["report"] = time.perf_counter() - began
     total = time.perf_counter() - started
@@ -205,4 +220,11 @@ def command(
     fresh = sum(s for s, _ in bars.counts.values()) + models - done.solved.reused
     kept = sum(r for _, r in bars.counts.values()) + done.solved.reused
     kind = "warm" if fresh == 0 else "cold" if kept == 0 else "partly warm"
+    if done.fidelity is not None:
+        shares = fidelity_shares(done.fidelity)
+        click.echo(
+            f"fidelity ({fidelity_episodes} episodes): {shares['within']} of {shares['cells']} "
+            f"cells within 2 SE of the dissertation's tables; §4.3 verdicts matching the "
+            f"dissertation's own: {shares['verdicts']} of {shares['findings']}"
+        )
     click.echo(f"wall time {total:.1f} s, {kind} run ({stages})")

@@ -5,7 +5,10 @@ solver cache first (so parallel simulation workers only read the cache), then th
 main experiment at c = 1, then the robot teams at every other cost of the sweep, then
 Appendix B's 8 intentions on the Two-Starts layout and the simulation's location-
 observation study (`atepomdp.simulation.studies.location_study`, one layout per worker,
-its frame stored beside the episodes so a warm run reads it back).
+its frame stored beside the episodes so a warm run reads it back). The fidelity
+comparison with the dissertation's tables reads the main experiment, or with
+``fidelity_episodes`` other than the tables' episodes the same configurations re-run
+with that many episodes (their own store); the timing study runs on Sample with as many.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ from atepomdp.experiment.simulate import Simulation
 from atepomdp.experiment.solving import SolvedModels, prepare_policies
 from atepomdp.experiment.sweep import sweep_grid
 from atepomdp.simulation import teams
-from atepomdp.simulation.studies import LOCATION_CONFIGURATIONS, location_study
+from atepomdp.simulation.studies import LOCATION_CONFIGURATIONS, location_study, timing_study
 from atepomdp.solver.binary import binary_identity, find_binary
 
 STUDY_LAYOUTS: tuple[str, ...] = layouts.APPENDIX_B  # studied besides the plan's layouts
@@ -60,6 +63,7 @@ class Plan:
     base_cost: int = 1
     budget: float = EXACT_BUDGET_SECONDS
     location_study: bool = True
+    fidelity_episodes: int = 20  # episodes of the fidelity comparison and the timing study
 
 
 @dataclass
@@ -73,6 +77,8 @@ class Reproduction:
     appendix_b: AppendixB | None = None
     location: pd.DataFrame | None = None
     location_note: str = ""
+    fidelity: pd.DataFrame | None = None  # the episodes the fidelity comparison reads
+    timing: pd.DataFrame | None = None  # the timing study's rows (Sample in the plan)
 
 
 # the parts of the package that do not change a simulated episode
@@ -140,6 +146,33 @@ def run_reproduction(
 
     results = stage("experiments", base)
     sweep_results = stage("cost sweep", sweep)
+    fidelity = results
+    if plan.fidelity_episodes != plan.episodes:
+        began = time.perf_counter()
+        fidelity_store = store_folder(
+            Path(plan.out) / "runs", plan.fidelity_episodes, plan.seed, results_version()
+        )
+        on_done = progress("fidelity", len(base)) if progress is not None else None
+        fidelity = run_configurations(
+            base,
+            episodes=plan.fidelity_episodes,
+            seed=plan.seed,
+            store=fidelity_store,
+            jobs=plan.jobs,
+            simulate=simulate,
+            on_done=on_done,
+        )
+        seconds["fidelity"] = time.perf_counter() - began
+    timing = None
+    if "sample" in plan.layouts:
+        began = time.perf_counter()
+        banks = simulate.bank if isinstance(simulate, Simulation) else None
+        timing = timing_study(
+            episodes=plan.fidelity_episodes,
+            seed=plan.seed,
+            policies=None if banks is None else (lambda name: banks("sample", name)),
+        )
+        seconds["timing study"] = time.perf_counter() - began
     began = time.perf_counter()
     appendix = appendix_b(cache=True)
     seconds["appendix B"] = time.perf_counter() - began
@@ -158,7 +191,9 @@ def run_reproduction(
             else ""
         )
         seconds["location study"] = time.perf_counter() - began
-    return Reproduction(results, sweep_results, solved, seconds, appendix, location, note)
+    return Reproduction(
+        results, sweep_results, solved, seconds, appendix, location, note, fidelity, timing
+    )
 
 
 def study_configurations(layout: str) -> list[tuple[str, str]]:

@@ -13,9 +13,15 @@ import pandas as pd
 
 from atepomdp import _io
 from atepomdp.experiment.sweep import equation_lines, simulated_curves
-from atepomdp.report.data import COST_FIGURES, DISSERTATION_TABLES, TOTAL_TIME_FIGURES
+from atepomdp.report.data import (
+    COST_FIGURES,
+    DISSERTATION_TABLES,
+    TOTAL_TIME_FIGURES,
+    load_dissertation_tables,
+)
 from atepomdp.report.document import ReportInputs, relative, report_markdown
-from atepomdp.report.figures import cost_figure, total_time_figure
+from atepomdp.report.fidelity import fidelity_cells
+from atepomdp.report.figures import cost_figure, fidelity_figure, total_time_figure
 from atepomdp.report.pictures import layout_pictures
 from atepomdp.report.tables import results_table, to_csv, to_latex, to_markdown
 
@@ -59,8 +65,15 @@ def write_report(
     appendix_b: AppendixB | None = None,
     location: pd.DataFrame | None = None,
     location_note: str = "",
+    fidelity: pd.DataFrame | None = None,
+    fidelity_episodes: int | None = None,
+    timing: pd.DataFrame | None = None,
 ) -> Path:
-    """Write every output of `make reproduce` into `out`; returns report.md's path."""
+    """Write every output of `make reproduce` into `out`; returns report.md's path.
+
+    ``fidelity`` holds the episodes compared cell by cell with the dissertation's tables
+    (default: ``results``), ``fidelity_episodes`` their number per configuration;
+    ``timing`` is the timing study's frame, when it ran."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     _io.write_csv(out / "episodes.csv", results, _FLOATS)
@@ -85,6 +98,18 @@ def write_report(
     )
     if location is not None:
         _io.write_csv(out / "location.csv", location, _FLOATS)
+    compared = results if fidelity is None else fidelity
+    inputs.fidelity_episodes = episodes if fidelity_episodes is None else fidelity_episodes
+    inputs.fidelity = compared
+    inputs.cells = fidelity_cells(compared, load_dissertation_tables())
+    _io.write_csv(out / "fidelity.csv", inputs.cells, _FLOATS)
+    inputs.fidelity_figure = relative(
+        fidelity_figure(inputs.cells, out / "figures" / "fidelity-z.png", inputs.fidelity_episodes),
+        out,
+    )
+    if timing is not None:
+        inputs.timing = timing
+        _io.write_csv(out / "timing.csv", timing, _FLOATS)
     inputs.tables = write_tables(out, results)
     for layout in dict.fromkeys(results["layout"]):
         path = total_time_figure(

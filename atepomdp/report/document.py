@@ -13,6 +13,8 @@ import pandas as pd
 
 from atepomdp.ate.planning import FULL_EXACT_BUDGET_SECONDS, FULL_EXACT_MAX_STATES
 from atepomdp.report.data import DISSERTATION_TABLES, dissertation_table, load_dissertation_tables
+from atepomdp.report.departures import DEPARTURES, timing_finding, unexplained
+from atepomdp.report.fidelity import WITHIN, cell_label, shares, verdict_pairs, z_text
 from atepomdp.report.findings import FINDINGS, verdict
 from atepomdp.report.summaries import episode_means, summarise_dissertation, summarise_results
 from atepomdp.report.tables import results_table, side_by_side_markdown
@@ -41,6 +43,11 @@ class ReportInputs:
     appendix_b: AppendixB | None = None
     location: pd.DataFrame | None = None  # the location-observation study, once there
     location_note: str = ""  # why there is no study table, when there is none
+    fidelity: pd.DataFrame | None = None  # the episodes compared with the tables
+    fidelity_episodes: int = 20
+    cells: pd.DataFrame | None = None  # `fidelity_cells` of those episodes
+    fidelity_figure: str = ""  # the z-score heat map
+    timing: pd.DataFrame | None = None  # the timing study, when it ran
 
 
 def report_markdown(inputs: ReportInputs) -> str:
@@ -68,7 +75,11 @@ def report_markdown(inputs: ReportInputs) -> str:
             out.append(
                 side_by_side_markdown(ours, theirs, f"Sample, {order} order vs table {number}")
             )
-    out += ["## Findings of §4.3", ""]
+    out += ["## Fidelity: this reproduction against the dissertation's tables", ""]
+    out += _fidelity_section(inputs, tables)
+    out += ["", "## The timing of a certain robot: D's totals and the last-task race", ""]
+    out += _timing_section(inputs.timing, tables)
+    out += ["", "## Findings of §4.3", ""]
     out += _findings_section(inputs.results, tables)
     out += ["", "## Resets of the ATE robots", ""]
     out += _resets_section(inputs.results)
@@ -187,6 +198,151 @@ def _findings_section(results: pd.DataFrame, tables: pd.DataFrame) -> list[str]:
             details.append(f"- {case.where}: {mark}; {case.detail}{tail}")
         details.append("")
     return [*lines, "", *details]
+
+
+def _fidelity_section(inputs: ReportInputs, tables: pd.DataFrame) -> list[str]:
+    """Every cell's z, the shares within 2 SE, the heat map, the verdicts and the
+    remaining departures with what the evidence shows."""
+    cells = inputs.cells
+    if cells is None or cells.empty:
+        return ["No cell of the dissertation's tables was run."]
+    n = inputs.fidelity_episodes
+    overall = shares(cells).iloc[0]
+    plain = cells[cells["team"].isin(["none", "human"])]
+    inside_plain = int((plain["z"].abs() <= WITHIN).sum())
+    compared = inputs.fidelity if inputs.fidelity is not None else inputs.results
+    verdicts = verdict_pairs(compared, tables)
+    exact = sum(a == b for _, a, b in verdicts)
+    kinds = sum(a.split(" (")[0] == b.split(" (")[0] for _, a, b in verdicts)
+    lines = [
+        "A cell is one mean of tables 4.1–4.12 that the teams' rules decide: every team's "
+        "total time, and every robot team's collisions and robot thinking time. Its z is "
+        "the difference of the means over the standard error of that difference from both "
+        f"sides' σ and episode counts (ours: {n} episodes per configuration; the "
+        "dissertation's: 20), so |z| ≤ 2 is a difference sampling alone explains about 95% "
+        "of the time. `atepomdp reproduce --fidelity-episodes N` reruns the comparison with "
+        "N episodes per configuration (the tables keep theirs), `make fidelity` with 300: "
+        "with more of our episodes a cell that stays outside 2 SE is a departure of the "
+        "rules, not noise. Every cell is in `fidelity.csv`.",
+        "",
+        f"**{int(overall['within'])} of {int(overall['cells'])} cells "
+        f"({overall['share']:.0%}) lie within 2 SE** ({n} episodes); None and Human "
+        f"(geometry alone): {inside_plain} of {len(plain)}. Of the {len(verdicts)} §4.3 "
+        f"findings, the verdict on our numbers is the verdict on the dissertation's own for "
+        f"**{exact}** (the same verdict and the same count of cases) and has the same kind "
+        f"(holds / partly / does not hold) for {kinds}.",
+        "",
+    ]
+    for by, title in (("team", "team"), ("layout", "layout"), ("metric", "metric")):
+        part = shares(cells, by)
+        lines += [f"| {title} | within 2 SE | cells | share |", "|---|---:|---:|---:|"]
+        for key, row in part.iterrows():
+            lines.append(
+                f"| {key} | {int(row['within'])} | {int(row['cells'])} | {row['share']:.0%} |"
+            )
+        lines.append("")
+    if inputs.fidelity_figure:
+        lines += [f"![z-scores of every cell]({inputs.fidelity_figure})", ""]
+    lines += ["### Remaining departures", ""]
+    outside = cells[cells["z"].abs() > WITHIN]
+    covered = pd.Series(False, index=outside.index)
+    for departure in DEPARTURES:
+        mine = outside[departure.covers(outside) & ~covered]
+        covered |= departure.covers(outside)
+        if mine.empty:
+            continue
+        lines += [f"**{departure.title}** ({len(mine)} cells: {_cell_list(mine)}).", ""]
+        lines += [departure.evidence, ""]
+    rest = outside[~covered]
+    if not rest.empty:
+        lines += [f"**Other cells** ({len(rest)}: {_cell_list(rest)}).", "", unexplained(), ""]
+    if outside.empty:
+        lines += ["None: every cell lies within 2 SE.", ""]
+    lines += [
+        "### Every cell",
+        "",
+        "| table | layout | order | cell | ours (mean ± σ) | dissertation (mean ± σ) | z |",
+        "|---|---|---|---|---:|---:|---:|",
+    ]
+    for row in cells.itertuples(index=False):
+        mark = "**" if abs(row.z) > WITHIN else ""
+        lines.append(
+            f"| {row.table} | {row.layout} | {row.order} | "
+            f"{cell_label(row.team, row.belief, row.metric)} | {row.ours:.2f} ± {row.ours_sd:.2f}"
+            f" | {row.theirs:.2f} ± {row.theirs_sd:.2f} | {mark}{z_text(row.z)}{mark} |"
+        )
+    return lines
+
+
+def _cell_list(cells: pd.DataFrame) -> str:
+    """Cells as `4.6 Distance collisions 0.00 vs 1.30 (z −6.5)`, semicolon-separated."""
+    return "; ".join(
+        f"{row.table} {cell_label(row.team, row.belief, row.metric)} {row.ours:.2f} vs "
+        f"{row.theirs:.2f} (z {z_text(row.z)})"
+        for row in cells.itertuples(index=False)
+    )
+
+
+def _timing_section(timing: pd.DataFrame | None, tables: pd.DataFrame) -> list[str]:
+    """The timing study's table beside the dissertation's Sample numbers, and why no
+    timing gives all of them."""
+    if timing is None or timing.empty:
+        return ["Not run (Sample is not among this run's layouts)."]
+    lines = [
+        "When does a robot that acts only with certainty act? The dissertation's D columns "
+        "on Sample have total = robot thinking + robot acting + 1 in both orders "
+        "(19.8 = 7.0 + 11.8 + 1, 19.0 = 6.4 + 11.6 + 1), S's have no such step "
+        "(18.0 = 6.4 + 11.6), and all 40 b_partial D episodes and 20 S episodes split the "
+        "tasks 2/2. Each timing the text allows (`--timing`; `atepomdp.simulation.robots."
+        "ate.TIMINGS`) on the same episodes; *extra* is the mean of total − robot thinking − "
+        "robot acting, *even* the share of 2/2 splits, *20/20* the chance of 20 even "
+        "splits in 20 episodes (even²⁰).",
+        "",
+        "| timing | team | order | thinking | total | extra | even | 20/20 |",
+        "|---|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for row in _dissertation_timing(tables):
+        lines.append(row)
+    for row in timing.itertuples(index=False):
+        lines.append(
+            f"| {row.timing} | {teams.get(row.team).short} {row.belief} | {row.order} | "
+            f"{row.thinking:.2f} ± {row.thinking_sd:.2f} | {row.total:.2f} ± {row.total_sd:.2f} "
+            f"| {row.extra:.2f} | {row.even:.3f} | {row.even**20:.3f} |"
+        )
+    lines += ["", timing_finding(timing)]
+    return lines
+
+
+def _dissertation_timing(tables: pd.DataFrame) -> list[str]:
+    """The dissertation's rows of the timing table (tables 4.1 and 4.2)."""
+    rows = []
+    means = tables[(tables["layout"] == "sample") & (tables["statistic"] == "mean")]
+    sds = tables[(tables["layout"] == "sample") & (tables["statistic"] == "sd")]
+    for team, order in (("ate-d", "random"), ("ate-d", "arranged"), ("ate-s", "random")):
+
+        def value(
+            frame: pd.DataFrame, mate: str, metric: str, team: str = team, order: str = order
+        ) -> float:
+            """One transcribed cell."""
+            chosen = frame[
+                (frame["team"] == team)
+                & (frame["belief"] == "partial")
+                & (frame["order"] == order)
+                & (frame["teammate"] == mate)
+                & (frame["metric"] == metric)
+            ]
+            return float(chosen["value"].iloc[0])
+
+        think, act = value(means, "robot", "thinking"), value(means, "robot", "acting")
+        total = value(means, "", "total_time")
+        even = 1.0 if value(sds, "robot", "tasks") == 0 else float("nan")
+        rows.append(
+            f"| dissertation | {teams.get(team).short} partial | {order} | "
+            f"{think:.2f} ± {value(sds, 'robot', 'thinking'):.2f} | "
+            f"{total:.2f} ± {value(sds, '', 'total_time'):.2f} | {total - think - act:.2f} | "
+            f"{even:.3f} | 20 of 20 |"
+        )
+    return rows
 
 
 def _resets_section(results: pd.DataFrame) -> list[str]:

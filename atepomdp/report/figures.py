@@ -3,9 +3,10 @@
 Average total time (figures 4.4, 4.6–4.8, 4.10): one bar per team with its σ, the
 layout's average over the dissertation's teams as a red line, as in the dissertation;
 the full-model teams' bars are hatched and left out of the average. Collision
-cost (figures 4.11–4.16): per team the re-simulated mean total time at each c (solid,
-markers; squares for the full-model teams) and eq. 4.1's line from the c = 1 experiment
-(dashed, same colour).
+cost (figures 4.11–4.16): per team eq. 4.1's line from the c = 1 experiment, completion
+time + c × collisions, linear in c as the dissertation's figures are (solid, markers;
+squares for the full-model teams), and the mean total time re-simulated at each c as a
+second line (dashed, same colour).
 """
 
 from __future__ import annotations
@@ -16,8 +17,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from atepomdp import _io
 from atepomdp.experiment.sweep import team_episodes
@@ -101,36 +104,41 @@ def cost_figure(curves: pd.DataFrame, lines: pd.DataFrame, layout: str, path: Pa
             team = teams.get(name)
             colour = team.colours[belief]
             label = team.group_label(belief)
-            ax.plot(
-                sim["collision_cost"],
-                sim["total_time"],
-                "s-" if team.full else "o-",
-                color=colour,
-                markersize=3.5,
-                linewidth=1.4,
-                label=label,
-            )
             if not eq.empty:
                 ax.plot(
                     eq["collision_cost"],
                     eq["total_time"],
-                    "--",
+                    "s-" if team.full else "o-",
                     color=colour,
-                    linewidth=1.0,
-                    alpha=0.8,
+                    markersize=3.5,
+                    linewidth=1.4,
+                    label=label,
                 )
+            ax.plot(
+                sim["collision_cost"],
+                sim["total_time"],
+                "--",
+                color=colour,
+                linewidth=1.0,
+                alpha=0.8,
+            )
         ax.set_xlabel("collision cost c (time steps per warning)")
         ax.set_ylabel("average total time (time steps)")
         ax.set_title(f"{order} order")
         ax.grid(alpha=0.3)
     handles, labels = axes[0][0].get_legend_handles_labels()
+    handles += [
+        Line2D([], [], color="black", marker="o", markersize=3.5, linewidth=1.4),
+        Line2D([], [], color="black", linestyle="--", linewidth=1.0),
+    ]
+    labels += ["eq. 4.1: completion + c × collisions (c = 1 runs)", "re-simulated at each c"]
     fig.legend(
         handles,
         labels,
         loc="lower center",
         ncol=4,
         fontsize=8,
-        title="solid with dots: re-simulated at each c;  dashed: eq. 4.1 from the c = 1 runs",
+        title="solid with dots: eq. 4.1 (the dissertation's figures);  dashed: re-simulated",
         title_fontsize=8,
         frameon=False,
     )
@@ -161,3 +169,63 @@ def _save(fig: Figure, path: Path) -> Path:
         return _io.write_png(path, fig, dpi=110, metadata=METADATA)
     finally:
         plt.close(fig)
+
+
+def fidelity_figure(cells: pd.DataFrame, path: Path, episodes: int) -> Path:
+    """A heat map of every cell's z-score: one row per dissertation table, one column per
+    team and metric (white: within ±2, the colour saturates at ±5; grey: no such cell)."""
+    columns: list[tuple[str, str, str]] = []
+    for name, belief in groups("random"):
+        if teams.get(name).full:
+            continue
+        metrics = ["total_time"] + (["collisions", "thinking"] if teams.get(name).has_robot else [])
+        columns += [(name, belief, metric) for metric in metrics]
+    tables = list(dict.fromkeys(zip(cells["table"], cells["layout"], cells["order"], strict=True)))
+    tables.sort(key=lambda t: [int(p) for p in t[0].split(".")])
+    grid = np.full((len(tables), len(columns)), np.nan)
+    for row in cells.itertuples(index=False):
+        i = tables.index((row.table, row.layout, row.order))
+        key = (row.team, row.belief, row.metric)
+        if key in columns:
+            grid[i, columns.index(key)] = row.z
+    fig, ax = plt.subplots(figsize=(1.0 + 0.62 * len(columns), 1.6 + 0.42 * len(tables)))
+    shown = np.clip(grid, -5, 5)
+    cmap = plt.get_cmap("RdBu_r").copy()
+    cmap.set_bad("#dddddd")
+    image = ax.imshow(np.ma.masked_invalid(shown), cmap=cmap, vmin=-5, vmax=5, aspect="auto")
+    for i in range(grid.shape[0]):
+        for j in range(grid.shape[1]):
+            z = grid[i, j]
+            if np.isnan(z):
+                continue
+            text = ("+∞" if z > 0 else "−∞") if np.isinf(z) else f"{z:+.1f}"
+            strong = abs(z) > 3.5
+            ax.text(
+                j,
+                i,
+                text,
+                ha="center",
+                va="center",
+                fontsize=6.5,
+                color="white" if strong else "black",
+                fontweight="bold" if abs(z) > 2 else None,
+            )
+    labels = [
+        f"{teams.get(n).group_label(b).replace('ATE-POMDP ', '')}\n{_METRIC_WORDS[m]}"
+        for n, b, m in columns
+    ]
+    ax.set_xticks(range(len(columns)), labels, rotation=90, fontsize=7)
+    ax.set_yticks(
+        range(len(tables)), [f"{t} {layout} {order}" for t, layout, order in tables], fontsize=7.5
+    )
+    fig.colorbar(image, ax=ax, fraction=0.025, pad=0.01, label="z (ours − dissertation) / SE")
+    ax.set_title(
+        f"z-scores of every cell against the dissertation's tables ({episodes} episodes per "
+        "configuration, SE from both sides' σ)",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+_METRIC_WORDS = {"total_time": "total", "collisions": "collisions", "thinking": "thinking"}

@@ -1,0 +1,165 @@
+"""What the evidence shows about each kind of cell that stays outside 2 SE.
+
+A `Departure` names a group of cells (by team, belief, metric, order and layout) and says
+what the tables, the text and our runs show about it; the fidelity section prints each
+group that still has cells outside 2 SE, with those cells. The timing study has its own
+finding (`timing_finding`), written from the study's numbers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import pandas as pd
+
+
+@dataclass(frozen=True)
+class Departure:
+    """A group of cells and what the evidence shows about them."""
+
+    key: str
+    title: str
+    where: Callable[[pd.DataFrame], pd.Series]
+    evidence: str
+
+    def covers(self, cells: pd.DataFrame) -> pd.Series:
+        """Which of ``cells`` (rows of `fidelity_cells`) belong to the group."""
+        if cells.empty:
+            return pd.Series(False, index=cells.index)
+        return self.where(cells).reindex(cells.index, fill_value=False).astype(bool)
+
+
+def _is(cells: pd.DataFrame, **fields: str | tuple[str, ...]) -> pd.Series:
+    """Rows whose fields have the given value (or one of the given values)."""
+    mask = pd.Series(True, index=cells.index)
+    for name, value in fields.items():
+        allowed = value if isinstance(value, tuple) else (value,)
+        mask &= cells[name].isin(allowed)
+    return mask
+
+
+OFF_SAMPLE = ("5x5a", "5x5b", "5x5c", "6x6", "7x7")
+
+DEPARTURES: tuple[Departure, ...] = (
+    Departure(
+        "distance-arranged",
+        "Distance in arranged order, off Sample",
+        lambda c: _is(c, team="distance", order="arranged", layout=OFF_SAMPLE),
+        "The dissertation's rule for arranged order (the only candidate is the next task of "
+        "the order still on the robot's list, inferred once the person is within distance "
+        "1; the robot then takes the task after it) gives all eight Distance numbers of "
+        "table 4.2 exactly, and it collides only when its list is stale: a person who "
+        "finished a task while the robot acted. The dissertation's Distance collides 1.3 to "
+        "4.35 times per episode off Sample and thinks longer, which its text puts down to "
+        "'the human simply walking past an object' and objects close together: a robot "
+        "that also takes other objects of its list for the person's. On Sample such a "
+        "robot would take B for the person's task while the person walks A → D along the "
+        "top row (horizontal first, through B's cell), and lose the even splits of table "
+        "4.2. No one reading gives table 4.2 and the collisions of tables 4.6–4.8, 4.11 and "
+        "4.12; we keep the one the text states and table 4.2 confirms.",
+    ),
+    Departure(
+        "distance-random",
+        "Distance in random order, off Sample",
+        lambda c: _is(c, team="distance", order="random", layout=OFF_SAMPLE),
+        "With 'less than a threshold' and no condition on the distance shrinking, an "
+        "object within distance 2 of the start cell is inferred in step 1, while the person "
+        "still thinks (5x5B's C, next to H: the text's 'the robot may perceive the human's "
+        "intention to be that object'), so our robot thinks about one step per task and "
+        "finishes early. The dissertation's Distance thinks 3.3 to 9.2 steps off Sample. "
+        "The text gives no second threshold and Sample's 4.00 ± 0.00 needs threshold 3; "
+        "the geometry of 5x5A, 5x5C, 6x6 and 7x7 is only weakly determined "
+        "(docs/layouts.md), so part of this is the placement of the objects near H.",
+    ),
+    Departure(
+        "d-totals",
+        "ATE-POMDP (D) total time",
+        lambda c: _is(c, team="ate-d", metric="total_time"),
+        "The dissertation's D teams take longer than their robot's thinking and acting "
+        "explain: on Sample total = thinking + acting + 1 in both orders, where S's "
+        "total is its thinking + acting. No timing rule consistent with the text gives "
+        "that step together with the 40 even splits (next section); off Sample the same "
+        "extra time shows as totals 1 to 4 steps above ours, with the person doing more of "
+        "the work than ours does (its acting 12.0 against our 8.7 on 5x5A).",
+    ),
+    Departure(
+        "b-full",
+        "The ATE teams under b_full",
+        lambda c: _is(c, belief="full"),
+        "Under b_full every robot acts only with certainty (the rewards make it optimal, "
+        "and no indication before certainty was counted). The dissertation's b_full totals "
+        "exceed both teammates' busy time (Sample D: 20.9 against the person's 17.0 and the "
+        "robot's 16.1), so its b_full robots lose time our timing does not have; its "
+        "collisions in 6x6 and 7x7 (1.4 and 0.9) come from the person taking the robot's "
+        "task first, which a robot selecting in the step of certainty does less often.",
+    ),
+    Departure(
+        "ate-work",
+        "ATE-POMDP thinking and collisions",
+        lambda c: _is(
+            c, team=("ate-d", "ate-s"), belief="partial", metric=("thinking", "collisions")
+        ),
+        "Under b_partial the robot counts the person's moves, so its thinking time is set by "
+        "where the trajectories part: the cells and labels of 5x5A, 5x5C, 6x6 and 7x7, "
+        "which the None and Human rows leave open and the fit narrows only partly "
+        "(docs/layouts.md). A collision of a certain robot is a race: the person, thinking "
+        "first, takes the task the robot selects in that step, or the robot's model is of "
+        "the wrong perspective after the person did a task the robot never saw.",
+    ),
+)
+
+
+def unexplained() -> str:
+    """What the report says of a departing cell no group covers."""
+    return (
+        "These cells belong to no group above; at 20 episodes about 1 cell in 20 lies "
+        "outside 2 SE by chance alone (`--fidelity-episodes` tells which stay)."
+    )
+
+
+def timing_finding(timing: pd.DataFrame) -> str:
+    """What the timing study shows, with its numbers."""
+
+    def row(timing_name: str, team: str, order: str) -> pd.Series:
+        """The study's row of one timing and run."""
+        chosen = timing[
+            (timing["timing"] == timing_name)
+            & (timing["team"] == team)
+            & (timing["order"] == order)
+        ]
+        return chosen.iloc[0]
+
+    late = row("same-step-late-start", "ate-d", "random")
+    same = row("same-step", "ate-d", "random")
+    loaded = row("next-step-model-step", "ate-d", "arranged")
+    nxt = row("next-step", "ate-d", "arranged")
+    return (
+        "Acting in the step after certainty, after the person's turn in it (`next-step`, "
+        "the order l. 761 describes), loses the last task whenever the person's two "
+        "remaining trajectories share the move the robot first sees. On Sample the robot's "
+        "second phase starts at step 11 with the person 3 moves into its second task; if "
+        "its two remaining trajectories share their 4th move, certainty comes at step 12, "
+        "when the person collects a 5-move task, and the person, thinking first at step 13, "
+        "takes the robot's task. The diagonal trajectory's 4th move is horizontal or "
+        "vertical, so it always shares it with one neighbour's: in arranged order, where "
+        "the robot's first task is the order's second, 1 episode in 6 is lost whatever the "
+        f"trajectories ((5/6)²⁰ = 2.6% for 20 of 20; here even {nxt['even']:.3f}), and "
+        "with the random order's 1 in 8 (our robot takes the nearest task, ties by name) "
+        "the 40 of 40 has a chance of about 0.2%. Selecting in "
+        "the step of certainty and indicating in the next (`same-step`, l. 645 and 759) "
+        f"never loses it (even {same['even']:.3f}) and keeps S's total at its thinking + "
+        f"acting, but D's extra step is {same['extra']:.2f}, not 1. Booking D's first step, "
+        "in which the person thinks and there is nothing to see, as no thinking "
+        f"(`same-step-late-start`) gives the extra {late['extra']:.2f} and the even splits "
+        "only by moving a step out of thinking time: D thinks "
+        f"{late['thinking']:.2f} against the dissertation's 7.0 ± 0.45, and the total "
+        f"({late['total']:.2f}) does not move. A robot truly one step later would start its "
+        "second phase with the person 4 moves in, where the two neighbours' trajectories "
+        "both end in `collect` and cannot be told apart, and lose the last task whenever "
+        f"its first task was the diagonal one (`next-step-model-step`: even "
+        f"{loaded['even']:.3f}). So no timing consistent with the text gives D's thinking, "
+        "its total and its 40 even splits at once: the dissertation's step is real in its "
+        "totals but not in its thinking or acting. We keep `same-step`, which gives the "
+        "splits and S's identity."
+    )
