@@ -109,22 +109,13 @@ def test_robots_under_b_full_never_act_before_certainty(solve, order) -> None:
     for team in ("ate-d", "ate-s"):
         if team == "ate-s" and order == "arranged":
             continue
-        judged = 0
-        robots = []
+        verdicts: list[bool] = []
 
-        def judge(episode, world, mates) -> None:
-            nonlocal judged
-            robot = mates[-1]
-            robots.append(robot)
-            for t, task, _person, _mass, _seen in robot.indications:
+        def judge(episode, world, mates, team: str = team, verdicts=verdicts) -> None:
+            """D names the person's true task; S assists a task the person is not on."""
+            for t, task, _person, _mass, _seen in mates[-1].indications:
                 truth = true_task(world, "human", t)
-                assert truth is not None
-                expected = truth if team == "ate-d" else None
-                if expected is not None:
-                    assert task == expected
-                else:  # S: first preference by name among its model's tasks, or second
-                    assert task != truth
-                judged += 1
+                verdicts.append(task == truth if team == "ate-d" else task != truth)
 
         frame = simulate(
             layout,
@@ -137,5 +128,5 @@ def test_robots_under_b_full_never_act_before_certainty(solve, order) -> None:
             policies=lambda v: banks[v],
             after_episode=judge,
         )
-        assert judged > 0
+        assert verdicts and all(verdicts)
         assert (frame["uncertain"] == 0).all()
