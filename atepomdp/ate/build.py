@@ -271,6 +271,7 @@ def _ate_pomdp(
     wrong = rewards.wrong_for(terminal, horizon)
     for s in range(terminal):
         trajectory = trajectories[owner[s]]
+        right: str | None
         if variant == "D":
             right = trajectory.task
         else:

@@ -65,9 +65,12 @@ def z_score(
     return difference / se
 
 
-def _our_statistics(results: pd.DataFrame) -> dict[tuple[str, str, str, str, str], tuple]:
+Statistic = tuple[float, float, int]  # mean, population σ, episodes
+
+
+def _our_statistics(results: pd.DataFrame) -> dict[tuple[str, ...], Statistic]:
     """(layout, order, team, belief, metric) -> (mean, population σ, episodes) of ours."""
-    out: dict[tuple[str, str, str, str, str], tuple] = {}
+    out: dict[tuple[str, ...], Statistic] = {}
     base = results
     if "collision_cost" in results.columns and results["collision_cost"].nunique() > 1:
         base = results[results["collision_cost"] == 1]
@@ -76,11 +79,21 @@ def _our_statistics(results: pd.DataFrame) -> dict[tuple[str, str, str, str, str
     for key, group in episodes.groupby(keys, sort=False):
         for metric in ("total_time", "collisions"):
             values = group[metric]
-            out[(*key, metric)] = (float(values.mean()), float(values.std(ddof=0)), len(values))
+            cell = (*tuple(key), metric)
+            out[cell] = (
+                float(values.mean()),
+                float(values.std(ddof=0)),
+                len(values),
+            )
     robots = base[base["teammate"] == "robot"]
     for key, group in robots.groupby(keys, sort=False):
         values = group["thinking"]
-        out[(*key, "thinking")] = (float(values.mean()), float(values.std(ddof=0)), len(values))
+        cell = (*tuple(key), "thinking")
+        out[cell] = (
+            float(values.mean()),
+            float(values.std(ddof=0)),
+            len(values),
+        )
     return out
 
 
