@@ -110,6 +110,26 @@ DEPARTURES: tuple[Departure, ...] = (
 )
 
 
+#: how sure the reconstructed layouts are (docs/layouts.md has the candidates and scores
+#: of scripts/fit_layouts.py)
+LAYOUT_CONFIDENCE: dict[str, str] = {
+    "sample": "known exactly (objects in the corners, H in the centre).",
+    "5x5a": "fits the None/Human rows (one of 28,236 unlabelled placements that do) and "
+    "keeps the prose; the fit prefers it to the first reconstruction in every seed (χ² "
+    "685 against 776 over 102 cells). Moderate: the search saw about a hundred fitting "
+    "placements.",
+    "5x5b": "the None/Human rows nearly determine its distances (144 placements fit); "
+    "not refitted.",
+    "5x5c": "fits the None/Human rows (one of 13,108) and keeps the prose; χ² 502 "
+    "against 890 for the first reconstruction in every seed. Moderate; the labels of A "
+    "and C are not determined (swapped, they tie).",
+    "6x6": "the first reconstruction, still the best the fit scored (χ² 846 against 904 "
+    "and more). Low: the None/Human rows admit many classes.",
+    "7x7": "the first reconstruction; the fit's best alternative ties with it within "
+    "the seeds' spread (1027–1081 against 1033–1084). Low.",
+}
+
+
 def unexplained() -> str:
     """What the report says of a departing cell no group covers."""
     return (

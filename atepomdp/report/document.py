@@ -13,7 +13,12 @@ import pandas as pd
 
 from atepomdp.ate.planning import FULL_EXACT_BUDGET_SECONDS, FULL_EXACT_MAX_STATES
 from atepomdp.report.data import DISSERTATION_TABLES, dissertation_table, load_dissertation_tables
-from atepomdp.report.departures import DEPARTURES, timing_finding, unexplained
+from atepomdp.report.departures import (
+    DEPARTURES,
+    LAYOUT_CONFIDENCE,
+    timing_finding,
+    unexplained,
+)
 from atepomdp.report.fidelity import WITHIN, cell_label, shares, verdict_pairs, z_text
 from atepomdp.report.findings import FINDINGS, verdict
 from atepomdp.report.summaries import episode_means, summarise_dissertation, summarise_results
@@ -243,7 +248,17 @@ def _fidelity_section(inputs: ReportInputs, tables: pd.DataFrame) -> list[str]:
         lines.append("")
     if inputs.fidelity_figure:
         lines += [f"![z-scores of every cell]({inputs.fidelity_figure})", ""]
-    lines += ["### Remaining departures", ""]
+    lines += [
+        "### How sure the layouts are",
+        "",
+        "The dissertation's figures are lost; every layout but Sample is reconstructed from "
+        "the tables (the None and Human rows exactly, then every other cell by "
+        "`scripts/fit_layouts.py`; docs/layouts.md has the candidates and their scores).",
+        "",
+    ]
+    for layout in dict.fromkeys(cells["layout"]):
+        lines.append(f"- {layout}: {LAYOUT_CONFIDENCE.get(layout, 'a layout of its own.')}")
+    lines += ["", "### Remaining departures", ""]
     outside = cells[cells["z"].abs() > WITHIN]
     covered = pd.Series(False, index=outside.index)
     for departure in DEPARTURES:
