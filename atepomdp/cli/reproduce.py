@@ -150,6 +150,15 @@ class _Bars:
     "(finite, at least 0.1; there is no 'no limit').",
 )
 @click.option(
+    "--fidelity-episodes",
+    type=click.IntRange(min=1),
+    default=20,
+    show_default=True,
+    help="Episodes of the comparison with the dissertation's tables (and the timing "
+    "study); other than --episodes, the configurations are run again with as many, so a "
+    "departure can be told from sampling noise. The tables keep --episodes.",
+)
+@click.option(
     "--location-study/--no-location-study",
     "location",
     default=True,
@@ -179,6 +188,7 @@ def command(
     seed: int,
     costs: tuple[int, ...],
     budget: float,
+    fidelity_episodes: int,
     location: bool,
     force: bool,
     cache: bool,
@@ -193,7 +203,8 @@ def command(
     from atepomdp.experiment.folder import claim
 
     with claim(out, force=force) as held, _solver_cache(cache):
-        _reproduce(ctx, held, out, episodes, layouts, jobs, seed, costs, budget, location)
+        runs = (episodes, fidelity_episodes)
+        _reproduce(ctx, held, out, runs, layouts, jobs, seed, costs, budget, location)
 
 
 @contextlib.contextmanager
@@ -222,7 +233,7 @@ def _reproduce(
     ctx: click.Context,
     held: Claim,
     out: Path,
-    episodes: int,
+    runs: tuple[int, int],
     layouts: tuple[str, ...],
     jobs: int,
     seed: int,
@@ -230,10 +241,13 @@ def _reproduce(
     budget: float,
     location: bool,
 ) -> None:
-    """Every stage, the report, and the manifest of what was written."""
+    """Every stage, the report, and the manifest of what was written; ``runs`` is the
+    episodes of the tables and of the fidelity comparison."""
+    episodes, fidelity_episodes = runs
     from atepomdp import __version__, _io
     from atepomdp.experiment.reproduction import Plan, results_version, run_reproduction
     from atepomdp.report.build import write_report
+    from atepomdp.report.fidelity import fidelity_shares
 
     verbosity = (ctx.obj or {}).get("verbosity", 0)
     started = time.perf_counter()
@@ -247,6 +261,7 @@ def _reproduce(
         costs=costs,
         budget=budget,
         location_study=location,
+        fidelity_episodes=fidelity_episodes,
     )
     with _io.recording() as written:
         try:
@@ -266,6 +281,9 @@ def _reproduce(
             appendix_b=done.appendix_b,
             location=done.location,
             location_note=done.location_note,
+            fidelity=done.fidelity,
+            fidelity_episodes=fidelity_episodes,
+            timing=done.timing,
         )
         done.seconds["report"] = time.perf_counter() - began
     facts = {
@@ -279,6 +297,7 @@ def _reproduce(
             "collision_costs": list(costs),
             "solve_budget": budget,
             "location_study": location,
+            "fidelity_episodes": fidelity_episodes,
         },
     }
     removed = held.finish([*written, *done.files], facts)
@@ -299,4 +318,11 @@ def _reproduce(
     kind = "warm" if fresh == 0 else "cold" if kept == 0 else "partly warm"
     if removed:
         click.echo(f"removed {len(removed)} files an earlier run wrote that this one does not")
+    if done.fidelity is not None:
+        shares = fidelity_shares(done.fidelity)
+        click.echo(
+            f"fidelity ({fidelity_episodes} episodes): {shares['within']} of {shares['cells']} "
+            f"cells within 2 SE of the dissertation's tables; §4.3 verdicts matching the "
+            f"dissertation's own: {shares['verdicts']} of {shares['findings']}"
+        )
     click.echo(f"wall time {total:.1f} s, {kind} run ({stages})")

@@ -5,7 +5,10 @@ solver cache first (so parallel simulation workers only read the cache), then th
 main experiment at c = 1, then the robot teams at every other cost of the sweep, then
 Appendix B's 8 intentions on the Two-Starts layout and the simulation's location-
 observation study (`atepomdp.simulation.studies.location_study`, one layout per worker,
-its frame stored beside the episodes so a warm run reads it back).
+its frame stored beside the episodes so a warm run reads it back). The fidelity
+comparison with the dissertation's tables reads the main experiment, or with
+``fidelity_episodes`` other than the tables' episodes the same configurations re-run
+with that many episodes (their own store); the timing study runs on Sample with as many.
 """
 
 from __future__ import annotations
@@ -38,7 +41,12 @@ from atepomdp.formats import format_pomdp
 from atepomdp.formats.alpha import read_alpha
 from atepomdp.formats.pg import read_pg
 from atepomdp.simulation import teams
-from atepomdp.simulation.studies import LOCATION_COLUMNS, LOCATION_CONFIGURATIONS, location_study
+from atepomdp.simulation.studies import (
+    LOCATION_COLUMNS,
+    LOCATION_CONFIGURATIONS,
+    location_study,
+    timing_study,
+)
 from atepomdp.solver.binary import binary_identity, find_binary
 
 STUDY_LAYOUTS: tuple[str, ...] = layouts.APPENDIX_B  # studied besides the plan's layouts
@@ -72,6 +80,7 @@ class Plan:
     base_cost: int = 1
     budget: float = EXACT_BUDGET_SECONDS
     location_study: bool = True
+    fidelity_episodes: int = 20  # episodes of the fidelity comparison and the timing study
 
     def __post_init__(self) -> None:
         problems = []
@@ -107,6 +116,8 @@ class Reproduction:
     location: pd.DataFrame | None = None
     location_note: str = ""
     files: list[Path] = field(default_factory=list)  # every stored result and model file
+    fidelity: pd.DataFrame | None = None  # the episodes the fidelity comparison reads
+    timing: pd.DataFrame | None = None  # the timing study's rows (Sample in the plan)
 
 
 # the parts of the package that do not change a simulated episode
@@ -186,6 +197,34 @@ def run_reproduction(
     files = [*solved.files, *(result_path(store, c) for c in (*base, *sweep))]
     if (models / "methods.json").is_file():
         files.append(models / "methods.json")
+    fidelity = results
+    if plan.fidelity_episodes != plan.episodes:
+        began = time.perf_counter()
+        fidelity_store = store_folder(
+            Path(plan.out) / "runs", plan.fidelity_episodes, plan.seed, results_version()
+        )
+        on_done = progress("fidelity", len(base)) if progress is not None else None
+        fidelity = run_configurations(
+            base,
+            episodes=plan.fidelity_episodes,
+            seed=plan.seed,
+            store=fidelity_store,
+            jobs=plan.jobs,
+            simulate=simulate,
+            on_done=on_done,
+        )
+        files += [result_path(fidelity_store, c) for c in base]
+        seconds["fidelity"] = time.perf_counter() - began
+    timing = None
+    if "sample" in plan.layouts:
+        began = time.perf_counter()
+        banks = simulate.bank if isinstance(simulate, Simulation) else None
+        timing = timing_study(
+            episodes=plan.fidelity_episodes,
+            seed=plan.seed,
+            policies=None if banks is None else (lambda name: banks("sample", name)),
+        )
+        seconds["timing study"] = time.perf_counter() - began
     began = time.perf_counter()
     appendix = appendix_b(cache=True)
     seconds["appendix B"] = time.perf_counter() - began
@@ -206,7 +245,16 @@ def run_reproduction(
         )
         seconds["location study"] = time.perf_counter() - began
     return Reproduction(
-        results, sweep_results, solved, seconds, appendix, location, note, files=files
+        results,
+        sweep_results,
+        solved,
+        seconds,
+        appendix,
+        location,
+        note,
+        fidelity=fidelity,
+        timing=timing,
+        files=files,
     )
 
 

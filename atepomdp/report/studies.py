@@ -196,7 +196,7 @@ def ranking_figure(rankings: pd.DataFrame, path: Path) -> Path:
         ):
             ax = axes[row][column]
             mean = part[metric].to_numpy()
-            err = np.vstack([mean - part[f"{metric}_low"], part[f"{metric}_high"] - mean])
+            err = np.vstack([mean - part[f"{metric}_low"], part[f"{metric}_high"] - mean]).clip(min=0)
             ax.barh(ys, mean, xerr=err, color=colours, edgecolor="black", linewidth=0.5, capsize=3)
             ax.set_yticks(ys, [lbl.replace(" b_", "\nb_") for lbl in part["label"]], fontsize=8)
             ax.set_xlabel(label)
@@ -217,7 +217,8 @@ def findings_figure(findings: pd.DataFrame, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(8.5, 0.45 * len(part) + 1.6))
     ys = np.arange(len(part))
     share = part["share"].to_numpy()
-    err = np.vstack([share - part["share_low"], part["share_high"] - share])
+    # clipped: at a share of 1 the interval's top is 1 only up to rounding
+    err = np.vstack([share - part["share_low"], part["share_high"] - share]).clip(min=0)
     ax.barh(ys, share, xerr=err, color="#1f77b4", edgecolor="black", linewidth=0.5, capsize=3)
     ax.set_yticks(ys, list(part["finding"]), fontsize=9)
     ax.set_xlim(0, 1)

@@ -84,7 +84,11 @@ def test_files_and_structure(run: tuple[Path, str]) -> None:
         "ATE-POMDP full (D) b_full",
     ]
     figures = sorted(p.name for p in (out / "figures").glob("*.png"))
-    assert figures == ["fig4.11-sample-collision-cost.png", "fig4.4-sample-total-time.png"]
+    assert figures == [
+        "fidelity-z.png",
+        "fig4.11-sample-collision-cost.png",
+        "fig4.4-sample-total-time.png",
+    ]
     for png in [*(out / "figures").glob("*.png"), *(out / "layouts").glob("*.png")]:
         assert png.read_bytes()[:8] == PNG
     assert (out / "layouts" / "sample.png").is_file()
@@ -243,7 +247,7 @@ def test_same_seed_same_tables_and_resume(run: tuple[Path, str], tmp_path: Path)
             assert (second / "tables" / path.name).read_bytes() == path.read_bytes(), path.name
         assert (second / "episodes.csv").read_bytes() == (out / "episodes.csv").read_bytes()
         # an interrupted run: one configuration's result is missing; only it is simulated
-        victim = next((second / "runs").rglob("ate-d-full/c1.csv"))
+        victim = next((second / "runs").glob("episodes2-*/sample/*/ate-d-full/c1.csv"))
         victim.unlink()
         output = _reproduce(second)
         assert "experiments: 1 configurations simulated, 19 resumed" in output

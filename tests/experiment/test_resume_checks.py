@@ -49,6 +49,7 @@ class CountingSimulation:
                 total_time=int(rng.integers(10, 20)),
                 collisions=int(rng.integers(0, 3)),
                 resets=0,
+                uncertain=0,
                 completed="",
             )
             for e in range(episodes)

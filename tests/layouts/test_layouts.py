@@ -11,15 +11,14 @@ from atepomdp.errors import LayoutError, LocatedError
 from atepomdp.gridworld import Move
 from atepomdp.layouts import Layout, load, parse
 
-# The layouts, written out independently of the shipped files (Sample as the dissertation
-# describes it, the others reconstructed from its tables).
+# The reconstructed layouts (docs/layouts.md), written out independently of the files.
 GRIDS = {
     "sample": ["A...B", ".....", "..H..", ".....", "C...D"],
-    "5x5a": ["A..B.", "...D.", ".....", ".H...", "....C"],
-    "5x5b": ["..A..", ".....", "D.H.B", "..C..", "....."],
-    "5x5c": [".A...", "....B", "..H..", ".....", "CD..."],
-    "6x6": ["A....B", "......", ".....E", "..H...", "......", "C..D.."],
-    "7x7": [".A.B...", ".......", "......C", "...H...", ".......", "F......", "DE....."],
+    "5x5a": ["A....", "D.B..", ".....", ".....", "..CH."],
+    "5x5b": ["..A..", "D....", "..H.B", "..C..", "....."],
+    "5x5c": ["H.B..", ".....", ".....", "....C", "..A.D"],
+    "6x6": ["A....B", "......", ".C.E..", "...D..", "..H...", "......"],
+    "7x7": [".A.B...", ".......", ".......", "...H.C.", ".......", ".F.....", "DE....."],
     "two-starts": ["A.H.B", ".....", ".....", ".....", "C.H.D"],
 }
 
