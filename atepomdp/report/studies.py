@@ -196,7 +196,8 @@ def ranking_figure(rankings: pd.DataFrame, path: Path) -> Path:
         ):
             ax = axes[row][column]
             mean = part[metric].to_numpy()
-            err = np.vstack([mean - part[f"{metric}_low"], part[f"{metric}_high"] - mean]).clip(min=0)
+            low, high = part[f"{metric}_low"], part[f"{metric}_high"]
+            err = np.vstack([mean - low, high - mean]).clip(min=0)
             ax.barh(ys, mean, xerr=err, color=colours, edgecolor="black", linewidth=0.5, capsize=3)
             ax.set_yticks(ys, [lbl.replace(" b_", "\nb_") for lbl in part["label"]], fontsize=8)
             ax.set_xlabel(label)
