@@ -25,6 +25,7 @@ one can state its trajectories in the file.
 from __future__ import annotations
 
 import functools
+from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -310,6 +311,46 @@ def _check_shortest(layout: Layout, trajectory: Trajectory, config: QLearningCon
         )
 
 
+def shortest_paths(layout: Layout, perspective: str, task: str) -> list[tuple[Move, ...]]:
+    """Every shortest path from ``perspective`` to object ``task`` and its ``collect``, in
+    the order of the moves (`Move`): the open grid's paths are the orders of the
+    horizontal and vertical moves between the two cells."""
+    start, goal = layout.cell_of(perspective), layout.objects[task]
+    dr, dc = goal[0] - start[0], goal[1] - start[1]
+    pool = Counter(
+        {Move.DOWN if dr > 0 else Move.UP: abs(dr), Move.RIGHT if dc > 0 else Move.LEFT: abs(dc)}
+    )
+    out: list[tuple[Move, ...]] = []
+
+    def extend(prefix: list[Move]) -> None:
+        """Every ordering of the moves left in the pool after ``prefix``."""
+        if not +pool:
+            out.append((*prefix, Move.COLLECT))
+            return
+        for move in sorted(+pool):
+            pool[move] -= 1
+            extend([*prefix, move])
+            pool[move] += 1
+
+    extend([])
+    return out
+
+
+def path_distribution(
+    behaviours: Behaviours, every_shortest: bool = False
+) -> dict[tuple[str, str], list[tuple[tuple[Move, ...], float]]]:
+    """What the person walks, per (perspective, task): its one trajectory (probability 1),
+    or every shortest path with equal probability (a person who picks one at random)."""
+    out = {}
+    for t in behaviours:
+        if every_shortest:
+            paths = shortest_paths(behaviours.layout, t.perspective, t.task)
+            out[(t.perspective, t.task)] = [(p, 1.0 / len(paths)) for p in paths]
+        else:
+            out[(t.perspective, t.task)] = [(t.moves, 1.0)]
+    return out
+
+
 def _check_config(config: QLearningConfig) -> None:
     """Reject parameter values with which Alg. 1 cannot work."""
     problems = []
@@ -349,5 +390,7 @@ __all__ = [
     "QLearningConfig",
     "Trajectory",
     "learn_behaviours",
+    "path_distribution",
     "q_learning",
+    "shortest_paths",
 ]

@@ -19,8 +19,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from atepomdp.ate.model import AteModel
-from atepomdp.behaviours import Trajectory
+from atepomdp.ate.model import AteModel, RobustAteModel
 from atepomdp.errors import BeliefError
 
 #: the two kinds of initial belief: b_partial and b_full
@@ -49,12 +48,7 @@ def b_partial(
     """
     if k < 0:
         raise BeliefError(f"k = {k}: the person cannot have done a negative number of actions")
-    chosen = [
-        model.state(t.task, k, t.perspective)
-        for t in _trajectories(model, available, perspectives)
-        if len(t) >= k
-    ]
-    return _uniform(model, chosen, f"b_partial with k = {k}")
+    return _weighted(model, _states(model, k, available, perspectives), f"b_partial with k = {k}")
 
 
 def b_full(
@@ -72,12 +66,7 @@ def b_full(
     Returns:
         The belief over the model's states.
     """
-    chosen = [
-        model.state(t.task, k, t.perspective)
-        for t in _trajectories(model, available, perspectives)
-        for k in range(len(t) + 1)
-    ]
-    return _uniform(model, chosen, "b_full")
+    return _weighted(model, _states(model, None, available, perspectives), "b_full")
 
 
 def on_the_way(
@@ -143,11 +132,15 @@ def runtime_beliefs(model: AteModel) -> np.ndarray:
     return _distinct(found)
 
 
-def _trajectories(
-    model: AteModel, available: Iterable[str] | None, perspectives: Iterable[str] | None
-) -> list[Trajectory]:
-    """The trajectories to an available task from one of ``perspectives`` (tasks the model
-    does not hold simply do not count)."""
+def _states(
+    model: AteModel,
+    k: int | None,
+    available: Iterable[str] | None,
+    perspectives: Iterable[str] | None,
+) -> dict[int, float]:
+    """The weighted states ``k`` moves into the trajectories to an available task from one
+    of ``perspectives`` (k None: all their states; tasks the model does not hold simply do
+    not count)."""
     tasks = set(model.tasks if available is None else available)
     if perspectives is not None:
         where = set(perspectives)
@@ -155,7 +148,23 @@ def _trajectories(
         where = set(model.possible_perspectives(tasks))
     else:
         where = set(model.perspectives)
-    return [t for t in model.trajectories if t.task in tasks and t.perspective in where]
+    if isinstance(model, RobustAteModel):
+        return model.weighted_states(k, tasks, where)
+    out: dict[int, float] = {}
+    for t in model.trajectories:
+        if t.task in tasks and t.perspective in where:
+            ks = range(len(t) + 1) if k is None else ([k] if k <= len(t) else [])
+            out.update((model.state(t.task, j, t.perspective), 1.0) for j in ks)
+    return out
+
+
+def _weighted(model: AteModel, weights: dict[int, float], what: str) -> np.ndarray:
+    """The belief proportional to ``weights``; BeliefError when there are none."""
+    if not weights:
+        raise BeliefError(f"no state of the {model.perspective} model fits {what}")
+    b = np.zeros(model.pomdp.n_states)
+    b[list(weights)] = list(weights.values())
+    return b / b.sum()
 
 
 def _uniform(model: AteModel, indices: list[int], what: str) -> np.ndarray:

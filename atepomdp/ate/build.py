@@ -4,12 +4,16 @@
 perspective, `build_full_ate_model(behaviours, variant, perspectives=None)` the model of
 every perspective (or of those given); `ate_model_from_trajectories` builds either from
 explicit trajectories (e.g. the dissertation's X, Y, Z). The layout of states, actions,
-observations and rewards is described in `atepomdp.ate.model`.
+observations and rewards is described in `atepomdp.ate.model`. `robust_ate_model` builds
+the model of one perspective from any paths with their probabilities, pauses and a
+noisy sensor (`RobustAteModel`): with one path per task and neither pauses nor noise it
+is the dissertation's model, array for array.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import math
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -21,14 +25,21 @@ from atepomdp.ate.model import (
     VARIANTS,
     AteModel,
     AteRewards,
+    RobustAteModel,
     arrival_cell,
     location_label,
     trajectory_name,
 )
 from atepomdp.behaviours import Behaviours, Trajectory
 from atepomdp.errors import AteError
-from atepomdp.gridworld import Move
+from atepomdp.gridworld import Cell, Move, step
+from atepomdp.layouts import Layout
 from atepomdp.pomdp.model import TabularPOMDP
+
+#: the observation of a step in which the person stood still (a pause)
+STAY = "stay"
+#: Paths of moves and their probabilities, per (perspective, task): what a person does
+PathDistribution = Mapping[tuple[str, str], Sequence[tuple[Sequence[Move], float]]]
 
 _LOCATION_LINE = "observations: (move, cell the person then stands in), e.g. left_r2c1"
 
@@ -364,3 +375,265 @@ def _reward_lines(model: AteModel) -> list[str]:
         *why,
         f"preference (rank 0 first): {' '.join(model.preference)}",
     ]
+
+
+def robust_ate_model(
+    layout: Layout,
+    paths: PathDistribution,
+    perspective: str,
+    variant: str = "D",
+    *,
+    tasks: Iterable[str] | None = None,
+    pause: float = 0.0,
+    noise: float = 0.0,
+    rewards: AteRewards | None = None,
+    preference: Sequence[str] | None = None,
+) -> RobustAteModel:
+    """The ATE-POMDP of one perspective for a person who walks any of several paths.
+
+    Every path of a task is its own trajectory with its probability, and the robot holds
+    one belief over them: the paths of a task form a tree of prefixes, and prefixes whose
+    futures are equal (the same moves with the same probabilities) are merged into one
+    state, which changes no belief over tasks. Under ``wait`` a node moves to a child with
+    (1 - pause) x the child's share of its probability, or with ``pause`` to its paused
+    twin (which emits ``stay`` and moves on as the node does); a collected node goes to
+    terminal. With ``noise`` the robot sees each move as emitted with 1 - noise and as any
+    other of the five moves with noise / 4. Rewards as the dissertation's model; a wrong
+    task action costs max(N, tasks / smallest prefix probability) x (correct + horizon x
+    |wait|), so it is never optimal before certainty, whatever the weights. With noise
+    the robot is never certain: unless ``rewards`` are given, it wagers (±100).
+
+    Args:
+        layout: the gridworld (its cells and name).
+        paths: per (perspective, task), (moves ending with ``collect``, probability)
+            pairs whose probabilities sum to 1; the keys of other perspectives are
+            ignored, so one distribution serves every perspective.
+        perspective: where the person stands: a start or a collected object.
+        variant: ``D`` or ``S``.
+        tasks: the tasks the model holds (default: every task with paths from it).
+        pause: the probability that the person stands still in a step of its task.
+        noise: the probability that the robot sees a wrong move.
+        rewards: the reward parameters (default: see above).
+        preference: the robot's task order for S's choice (as `build_ate_model`).
+
+    Returns:
+        The validated model.
+    """
+    if variant not in VARIANTS:
+        raise AteError(f"unknown ATE-POMDP variant {variant!r} (use D or S)")
+    for what, value in (("pause", pause), ("noise", noise)):
+        if not 0.0 <= value < 1.0:
+            raise AteError(f"the {what} probability must be in [0, 1), not {value}")
+    known = sorted({t for p, t in paths if p == perspective})
+    chosen = known if tasks is None else sorted(set(tasks))
+    missing = [t for t in chosen if t not in known]
+    if missing or not chosen:
+        raise AteError(
+            f"no paths from {perspective} to {', '.join(missing) or 'any task'} "
+            f"(tasks with paths from {perspective}: {', '.join(known) or 'none'})"
+        )
+    nodes: list[_Node] = []
+    longest: list[Trajectory] = []
+    for number, task in enumerate(chosen, start=1):
+        pairs = [(tuple(moves), float(w)) for moves, w in paths[(perspective, task)]]
+        _check_paths(perspective, task, pairs)
+        nodes += _path_nodes(f"t{number}_{task}", task, pairs, len(nodes))
+        moves = max((m for m, _ in pairs), key=len)
+        cells = _walk(layout, perspective, moves)
+        longest.append(Trajectory(perspective, task, moves, cells))
+    main = len(nodes)
+    if pause > 0:
+        nodes += [
+            _Node(n.task, n.depth, 0.0, STAY, n.children, f"{n.name}p")
+            for n in nodes[:main]
+            if n.children
+        ]
+    twin = {id(n): main + i for i, n in enumerate(n for n in nodes[:main] if n.children)}
+    tasks_ = chosen
+    order = _preference(tasks_, preference)
+    used = {n.emits for n in nodes if n.emits not in (NONE, STAY)}
+    labels = [m.label for m in Move if noise > 0 or m.label in used]
+    observations = labels + ([STAY] if pause > 0 else []) + [NONE]
+    prefix = "human" if variant == "D" else "assist"
+    actions = ["wait", *(f"{prefix}_{task}" for task in tasks_)]
+    n_s, n_a, n_z = len(nodes) + 1, len(actions), len(observations)
+    terminal = n_s - 1
+    T = np.zeros((n_a, n_s, n_s))
+    for s, node in enumerate(nodes):
+        if not node.children:
+            T[0, s, terminal] = 1.0
+            continue
+        for child, share in node.children:
+            T[0, s, child] += (1.0 - pause) * share
+        if pause > 0:
+            T[0, s, twin[id(nodes[s])] if s < main else s] += pause
+    T[0, terminal, terminal] = 1.0
+    T[1:, :, terminal] = 1.0
+    O = np.zeros((n_a, n_s, n_z))  # noqa: E741
+    z_of = {name: z for z, name in enumerate(observations)}
+    for s, node in enumerate([*nodes, _Node("", 0, 0.0, NONE, (), TERMINAL)]):
+        if noise > 0 and node.emits in labels:
+            O[:, s, [z_of[x] for x in labels]] = noise / (len(labels) - 1)
+            O[:, s, z_of[node.emits]] = 1.0 - noise
+        else:
+            O[:, s, z_of[node.emits]] = 1.0
+    horizon = max(len(t) for t in longest) + 2
+    if rewards is None:
+        smallest = min(n.weight for n in nodes if n.weight > 0)
+        scale = max(terminal, math.ceil(len(tasks_) / smallest - 1e-9))
+        rewards = AteRewards(wrong=-100.0) if noise > 0 else AteRewards()
+        wrong = rewards.wrong_for(scale, horizon)
+        if scale != terminal and noise == 0:
+            rewards = AteRewards(wrong=wrong)
+    else:
+        wrong = rewards.wrong_for(terminal, horizon)
+    R = np.zeros((n_a, n_s))
+    for s, node in enumerate(nodes):
+        right = node.task if variant == "D" else static_choice(order, node.task, perspective)
+        R[1:, s] = wrong
+        if right is not None:
+            R[1 + tasks_.index(right), s] = rewards.correct
+    R[0, :terminal] = rewards.wait
+    start = np.zeros(n_s)
+    roots = [s for s, n in enumerate(nodes[:main]) if n.depth == 0]
+    start[roots] = 1.0 / len(roots)
+    names = [n.name for n in nodes] + [TERMINAL]
+    pomdp = TabularPOMDP(names, actions, observations, T, O, R, 1.0, start)
+    model = RobustAteModel(
+        pomdp=pomdp,
+        variant=variant,
+        trajectories=tuple(longest),
+        starts=(perspective,),
+        rewards=rewards,
+        preference=tuple(order),
+        perspective=perspective,
+        layout=layout.name,
+        node_task=tuple(n.task for n in nodes),
+        node_depth=tuple(n.depth for n in nodes),
+        node_weight=tuple(n.weight for n in nodes),
+        pause=pause,
+        noise=noise,
+    )
+    pomdp.header = _header(model) + _robust_lines(model, paths, chosen)
+    pomdp.validate()
+    return model
+
+
+class _Node:
+    """A state of a robust model: a set of merged prefixes of one task's paths."""
+
+    def __init__(
+        self,
+        task: str,
+        depth: int,
+        weight: float,
+        emits: str,
+        children: tuple[tuple[int, float], ...],
+        name: str,
+    ) -> None:
+        self.task, self.depth, self.weight, self.emits = task, depth, weight, emits
+        self.children = children  # (state index, share of this node's probability)
+        self.name = name
+
+
+def _check_paths(perspective: str, task: str, pairs: list[tuple[tuple[Move, ...], float]]) -> None:
+    """AteError unless every path ends with its only ``collect`` and the probabilities are
+    positive and sum to 1."""
+    where = f"paths {perspective} -> {task}"
+    if not pairs:
+        raise AteError(f"{where}: none given")
+    for moves, w in pairs:
+        if not moves or moves[-1] is not Move.COLLECT or Move.COLLECT in moves[:-1]:
+            raise AteError(f"{where}: a path must end with its only collect, not {moves}")
+        if not w > 0:
+            raise AteError(f"{where}: probabilities must be positive, not {w}")
+    total = sum(w for _, w in pairs)
+    if abs(total - 1.0) > 1e-9:
+        raise AteError(f"{where}: probabilities sum to {total:g}, not 1")
+
+
+def _path_nodes(
+    name: str, task: str, pairs: list[tuple[tuple[Move, ...], float]], offset: int
+) -> list[_Node]:
+    """The merged prefix tree of one task's paths, its root first, by depth (one path: the
+    chain of the dissertation's trajectory, named as it is)."""
+    weight: dict[tuple[Move, ...], float] = {}
+    kids: dict[tuple[Move, ...], list[tuple[Move, ...]]] = {}
+    for moves, w in pairs:
+        for k in range(len(moves) + 1):
+            prefix = moves[:k]
+            if prefix not in weight:
+                weight[prefix] = 0.0
+                kids[prefix] = []
+                if k:
+                    kids[moves[: k - 1]].append(prefix)
+            weight[prefix] += w
+    signature: dict[tuple[Move, ...], int] = {}
+    ids: dict[tuple[object, ...], int] = {}
+    for prefix in sorted(weight, key=len, reverse=True):  # children before parents
+        key = (
+            len(prefix),
+            prefix[-1].label if prefix else NONE,
+            tuple(
+                sorted((signature[c], round(weight[c] / weight[prefix], 12)) for c in kids[prefix])
+            ),
+        )
+        signature[prefix] = ids.setdefault(key, len(ids))
+    first: dict[int, tuple[Move, ...]] = {}
+    mass: dict[int, float] = {}
+    for prefix in sorted(weight, key=len):  # by depth, in the order the paths came
+        sig = signature[prefix]
+        first.setdefault(sig, prefix)
+        mass[sig] = mass.get(sig, 0.0) + weight[prefix]
+    order = sorted(first, key=lambda sig: len(first[sig]))
+    index = {sig: offset + i for i, sig in enumerate(order)}
+    per_depth: dict[int, int] = {}
+    for sig in order:
+        per_depth[len(first[sig])] = per_depth.get(len(first[sig]), 0) + 1
+    seen: dict[int, int] = {}
+    nodes = []
+    for sig in order:
+        prefix = first[sig]
+        depth = len(prefix)
+        shares: dict[int, float] = {}
+        for c in kids[prefix]:
+            shares[index[signature[c]]] = weight[c] / weight[prefix]
+        nth = seen.get(depth, 0)
+        seen[depth] = nth + 1
+        suffix = f"n{nth}" if per_depth[depth] > 1 else ""
+        nodes.append(
+            _Node(
+                task,
+                depth,
+                mass[sig],
+                prefix[-1].label if prefix else NONE,
+                tuple(shares.items()),
+                f"{name}_{depth}{suffix}",
+            )
+        )
+    return nodes
+
+
+def _walk(layout: Layout, perspective: str, moves: Sequence[Move]) -> tuple[Cell, ...]:
+    """Where the person stands before each of ``moves`` from ``perspective``."""
+    cell = layout.cell_of(perspective)
+    cells = []
+    for move in moves:
+        cells.append(cell)
+        cell = step(cell, move, layout.n_rows, layout.n_cols)
+    return tuple(cells)
+
+
+def _robust_lines(model: RobustAteModel, paths: PathDistribution, tasks: list[str]) -> list[str]:
+    """The header's account of what makes the model robust (nothing for the
+    dissertation's)."""
+    lines = []
+    counts = {t: len(paths[(model.perspective, t)]) for t in tasks}
+    if any(c > 1 for c in counts.values()):
+        shown = " ".join(f"{t}:{c}" for t, c in counts.items())
+        lines.append(f"paths per task (one belief over them, equal futures merged): {shown}")
+    if model.pause > 0:
+        lines.append(f"pauses: the person stands still with probability {model.pause:g} (stay)")
+    if model.noise > 0:
+        lines.append(f"noisy sensor: a wrong move is seen with probability {model.noise:g}")
+    return lines

@@ -170,6 +170,15 @@ class AteModel:
             raise AteError(f"no action with index {action}")
         return tasks[action - 1]
 
+    def task_mass(self, b: np.ndarray) -> dict[str, float]:
+        """The belief ``b`` holds on each task's trajectories (from every perspective)."""
+        mass = dict.fromkeys(self.tasks, 0.0)
+        offset = 0
+        for t in self.trajectories:
+            mass[t.task] += float(b[offset : offset + len(t) + 1].sum())
+            offset += len(t) + 1
+        return mass
+
     def possible_perspectives(self, available: Iterable[str] | None = None) -> list[str]:
         """Where the person can stand while tasks ``available`` remain: a start or an
         object already collected (one not available); all tasks when None."""
@@ -269,3 +278,52 @@ def location_label(move: Move, cell: Cell) -> str:
 def arrival_cell(trajectory: Trajectory, k: int) -> Cell:
     """Where the person stands after the k-th move of ``trajectory`` (k = 0: before any)."""
     return trajectory.cells[k] if k < len(trajectory) else trajectory.cells[-1]
+
+
+@dataclass(frozen=True)
+class RobustAteModel(AteModel):
+    """An ATE-POMDP of weighted paths, pauses and a noisy sensor (`build.robust_ate_model`).
+
+    Its non-terminal states are the nodes of the tasks' path trees, prefixes of equal
+    future merged (so every shortest path is its own trajectory, held in far fewer
+    states), and with pauses a paused twin of each node that emits ``stay``. Each node
+    has its task, its depth (moves done) and its prior weight (the probability of its
+    prefix given its task; twins 0). ``trajectories`` holds one path per task, the
+    longest (it sets the horizon).
+    """
+
+    node_task: tuple[str, ...] = ()
+    node_depth: tuple[int, ...] = ()
+    node_weight: tuple[float, ...] = ()
+    pause: float = 0.0  # the probability that the person stands still in a step
+    noise: float = 0.0  # the probability that the robot sees a wrong move
+
+    def weighted_states(
+        self, k: int | None, tasks: Iterable[str], perspectives: Iterable[str]
+    ) -> dict[int, float]:
+        """The states a start belief may hold with their prior weights: the nodes ``k``
+        moves deep (k None: every node) of ``tasks``, if the model's perspective is
+        among ``perspectives``."""
+        wanted = set(tasks)
+        if self.perspective not in set(perspectives):
+            return {}
+        return {
+            s: w
+            for s, (task, depth, w) in enumerate(
+                zip(self.node_task, self.node_depth, self.node_weight, strict=True)
+            )
+            if task in wanted and w > 0 and (k is None or depth == k)
+        }
+
+    def task_mass(self, b: np.ndarray) -> dict[str, float]:
+        """The belief ``b`` holds on each task's nodes."""
+        mass = dict.fromkeys(self.tasks, 0.0)
+        for s, task in enumerate(self.node_task):
+            mass[task] += float(b[s])
+        return mass
+
+    def state_of(self, state: int) -> tuple[str, str, int] | None:
+        """(perspective, task, depth) of a node, or None for terminal."""
+        if state >= len(self.node_task):
+            return None
+        return self.perspective, self.node_task[state], self.node_depth[state]

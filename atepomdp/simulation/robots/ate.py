@@ -272,11 +272,7 @@ class BeliefRobot(Robot):
     def _mass(self) -> dict[str, float]:
         """The belief held by each task's trajectories (from every perspective)."""
         assert self.model is not None and self.b is not None
-        mass = dict.fromkeys(self.model.tasks, 0.0)
-        for t in self.model.trajectories:
-            first = self.model.state(t.task, 0, t.perspective)
-            mass[t.task] += float(self.b[first : first + len(t) + 1].sum())
-        return mass
+        return self.model.task_mass(self.b)
 
     def _most_likely(self) -> str:
         """The task whose trajectories hold the most belief (ties by name)."""
