@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import functools
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -172,7 +172,7 @@ def _learn_cached(layout: Layout, config: QLearningConfig) -> Behaviours:
         if (p, g) in layout.explicit:
             moves = layout.explicit[(p, g)]
             trajectories[(p, g)] = Trajectory(
-                p, g, moves, _cells(layout, layout.cell_of(p), moves), explicit=True
+                p, g, moves, walk_cells(layout, layout.cell_of(p), moves), explicit=True
             )
     learn = [(p, g) for p, g in pairs if (p, g) not in trajectories]
     cells = layout.n_rows * layout.n_cols
@@ -190,7 +190,9 @@ def _learn_cached(layout: Layout, config: QLearningConfig) -> Behaviours:
         q = q_learning(layout.n_rows, layout.n_cols, starts, goals, config)
         for k, (p, g) in enumerate(learn):
             moves = _greedy(layout, q[k], starts[k], goals[k], config)
-            trajectories[(p, g)] = Trajectory(p, g, moves, _cells(layout, layout.cell_of(p), moves))
+            trajectories[(p, g)] = Trajectory(
+                p, g, moves, walk_cells(layout, layout.cell_of(p), moves)
+            )
             _check_shortest(layout, trajectories[(p, g)], config)
     return Behaviours(layout, config, {key: trajectories[key] for key in pairs})
 
@@ -375,7 +377,7 @@ def _index(layout: Layout, cell: Cell) -> int:
     return cell[0] * layout.n_cols + cell[1]
 
 
-def _cells(layout: Layout, start: Cell, moves: tuple[Move, ...]) -> tuple[Cell, ...]:
+def walk_cells(layout: Layout, start: Cell, moves: Sequence[Move]) -> tuple[Cell, ...]:
     """Where the person stands before each move, walking `moves` from `start`."""
     cells, cell = [], start
     for move in moves:
@@ -393,4 +395,5 @@ __all__ = [
     "path_distribution",
     "q_learning",
     "shortest_paths",
+    "walk_cells",
 ]

@@ -8,7 +8,8 @@ perspective and task for the whole episode; S one per remaining-task set (its
 ``assist_X`` reward cannot tell a completed object from a free one, so the set must be the
 model's). Both take ``location_observations`` (their models then observe (move, cell));
 the on-disk cache keys on the file's content, so those solutions never mix with the
-others. `bank_name` / `bank_for` name and make a bank: ``D``, ``S-full``, ``D-loc``.
+others. `RobustAtePolicies` holds the robust models of a person's paths, pauses and noisy
+sensor. `bank_name` / `bank_for` name and make a bank: ``D``, ``S-full``, ``D-loc``.
 """
 
 from __future__ import annotations
@@ -16,7 +17,12 @@ from __future__ import annotations
 from collections.abc import Callable, Hashable, Iterable
 from typing import Any
 
-from atepomdp.ate.build import build_ate_model, build_full_ate_model
+from atepomdp.ate.build import (
+    PathDistribution,
+    build_ate_model,
+    build_full_ate_model,
+    robust_ate_model,
+)
 from atepomdp.ate.model import VARIANTS, AteModel, AteRewards
 from atepomdp.ate.planning import Solve, grid, solver_for
 from atepomdp.behaviours import Behaviours
@@ -118,6 +124,47 @@ class FullAtePolicies(_Bank):
         """The full model (of ``tasks`` for S) and its solved policy, solved on first use."""
         key = self.key(tasks)
         return self._memo(key, build_full_ate_model, tasks=key)
+
+
+class RobustAtePolicies(AtePolicies):
+    """The robust models of one layout and variant (`build.robust_ate_model`): the
+    person's paths with their probabilities, pauses and a noisy sensor; keyed as
+    `AtePolicies`. With one path per task and neither pauses nor noise they are the
+    dissertation's models."""
+
+    def __init__(
+        self,
+        behaviours: Behaviours,
+        variant: str = "D",
+        solve: Solve | None = None,
+        paths: PathDistribution | None = None,
+        pause: float = 0.0,
+        noise: float = 0.0,
+    ) -> None:
+        super().__init__(behaviours, variant, solve=solve)
+        self.paths = paths or {(t.perspective, t.task): [(t.moves, 1.0)] for t in behaviours}
+        self.pause = pause
+        self.noise = noise
+
+    def get(
+        self, perspective: str, tasks: Iterable[str] | None = None
+    ) -> tuple[AteModel, AlphaVectorPolicy]:
+        """The robust model and its solved policy (built and solved on first use)."""
+        key = self.key(perspective, tasks)
+        found = self._solved.get(key)
+        if found is None:
+            model = robust_ate_model(
+                self.behaviours.layout,
+                self.paths,
+                perspective,
+                self.variant,
+                tasks=key[1],
+                pause=self.pause,
+                noise=self.noise,
+            )
+            found = (model, self.solve(model))
+            self._solved[key] = found
+        return found
 
 
 def bank_name(variant: str, full: bool, location_observations: bool) -> str:

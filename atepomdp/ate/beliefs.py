@@ -164,7 +164,8 @@ def _weighted(model: AteModel, weights: dict[int, float], what: str) -> np.ndarr
         raise BeliefError(f"no state of the {model.perspective} model fits {what}")
     b = np.zeros(model.pomdp.n_states)
     b[list(weights)] = list(weights.values())
-    return b / b.sum()
+    out: np.ndarray = b / b.sum()
+    return out
 
 
 def _uniform(model: AteModel, indices: list[int], what: str) -> np.ndarray:

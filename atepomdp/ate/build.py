@@ -30,9 +30,9 @@ from atepomdp.ate.model import (
     location_label,
     trajectory_name,
 )
-from atepomdp.behaviours import Behaviours, Trajectory
+from atepomdp.behaviours import Behaviours, Trajectory, walk_cells
 from atepomdp.errors import AteError
-from atepomdp.gridworld import Cell, Move, step
+from atepomdp.gridworld import Move
 from atepomdp.layouts import Layout
 from atepomdp.pomdp.model import TabularPOMDP
 
@@ -439,7 +439,7 @@ def robust_ate_model(
         _check_paths(perspective, task, pairs)
         nodes += _path_nodes(f"t{number}_{task}", task, pairs, len(nodes))
         moves = max((m for m, _ in pairs), key=len)
-        cells = _walk(layout, perspective, moves)
+        cells = walk_cells(layout, layout.cell_of(perspective), moves)
         longest.append(Trajectory(perspective, task, moves, cells))
     main = len(nodes)
     if pause > 0:
@@ -612,16 +612,6 @@ def _path_nodes(
             )
         )
     return nodes
-
-
-def _walk(layout: Layout, perspective: str, moves: Sequence[Move]) -> tuple[Cell, ...]:
-    """Where the person stands before each of ``moves`` from ``perspective``."""
-    cell = layout.cell_of(perspective)
-    cells = []
-    for move in moves:
-        cells.append(cell)
-        cell = step(cell, move, layout.n_rows, layout.n_cols)
-    return tuple(cells)
 
 
 def _robust_lines(model: RobustAteModel, paths: PathDistribution, tasks: list[str]) -> list[str]:

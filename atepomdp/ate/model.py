@@ -170,6 +170,16 @@ class AteModel:
             raise AteError(f"no action with index {action}")
         return tasks[action - 1]
 
+    def states_of(self, task: str) -> list[int]:
+        """Every state of the trajectories to ``task`` (from every perspective)."""
+        out: list[int] = []
+        offset = 0
+        for t in self.trajectories:
+            if t.task == task:
+                out += range(offset, offset + len(t) + 1)
+            offset += len(t) + 1
+        return out
+
     def task_mass(self, b: np.ndarray) -> dict[str, float]:
         """The belief ``b`` holds on each task's trajectories (from every perspective)."""
         mass = dict.fromkeys(self.tasks, 0.0)
@@ -314,6 +324,10 @@ class RobustAteModel(AteModel):
             )
             if task in wanted and w > 0 and (k is None or depth == k)
         }
+
+    def states_of(self, task: str) -> list[int]:
+        """Every node of ``task`` (its paused twins too)."""
+        return [s for s, t in enumerate(self.node_task) if t == task]
 
     def task_mass(self, b: np.ndarray) -> dict[str, float]:
         """The belief ``b`` holds on each task's nodes."""

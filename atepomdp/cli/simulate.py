@@ -7,7 +7,9 @@ teams solve their models with pomdp-solve once and reuse them from the on-disk c
 ``ate-d-full`` / ``ate-s-full`` think with the full ATE-POMDP of every perspective
 (no perspective oracle). ``--location-observations`` (ATE teams) builds the robot's
 models with (move, cell) observations: it sees the person's move and the cell the person
-then stands in.
+then stands in. ``--people N`` runs a team with N people (the CSV has a row per person);
+``--person MODEL`` says how they walk (`atepomdp.simulation.people.PersonModel`), and
+``--robust`` gives an ATE robot the robust models of that walk.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from atepomdp.cli.options import (
 from atepomdp.errors import SimulationError
 from atepomdp.layouts import Layout
 from atepomdp.simulation import SimulationConfig, format_summary, simulate, summary, teams
+from atepomdp.simulation.people import PERSON_MODELS
 from atepomdp.simulation.robots.ate import DEFAULT_TIMING, TIMINGS
 from atepomdp.simulation.world import ORDERS
 
@@ -93,6 +96,28 @@ from atepomdp.simulation.world import ORDERS
     show_default=True,
     help="ATE teams: when the robot acts on a certain belief (the timing study's readings).",
 )
+@click.option(
+    "--people",
+    type=click.IntRange(min=1, max=9),
+    default=1,
+    show_default=True,
+    help="People the robot works with (several: random order; teams "
+    + ", ".join(t.name for t in teams.teams(lambda t: t.crowd))
+    + ").",
+)
+@click.option(
+    "--person",
+    "person",
+    default="learned",
+    show_default=True,
+    metavar="MODEL",
+    help="How the people walk: " + ", ".join(PERSON_MODELS) + " (joined with +).",
+)
+@click.option(
+    "--robust",
+    is_flag=True,
+    help="ATE teams: models of the person model's paths, pauses and noisy sensor.",
+)
 def command(
     layout: Layout,
     team: str,
@@ -108,6 +133,9 @@ def command(
     binary: str | None,
     location_observations: bool,
     timing: str,
+    people: int,
+    person: str,
+    robust: bool,
 ) -> None:
     """Simulate a team on LAYOUT (a shipped name or a layout file) and summarise it."""
     chosen = teams.get(team)
@@ -134,6 +162,9 @@ def command(
         binary=binary,
         location_observations=location_observations,
         timing=timing,
+        people=people,
+        person=person,
+        robust=robust,
     )
     try:
         config.check()
@@ -149,6 +180,10 @@ def command(
     label = chosen.group_label(frame["belief"].iloc[0] if chosen.ate else "")
     if location_observations:
         label += ", location observations"
+    if people > 1:
+        label += f", {people} people"
+    if person != "learned" or robust:
+        label += f", person {config.person_model.name}" + (" (robust models)" if robust else "")
     title = (
         f"{layout.name}, {order} order, {label}: {episodes} episodes, seed {seed}, "
         f"collision cost {collision_cost}"

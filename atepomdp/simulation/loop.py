@@ -23,7 +23,7 @@ move with the cell the person then stands in; everything else is unchanged).
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -32,16 +32,18 @@ import pandas as pd
 
 from atepomdp import layouts
 from atepomdp.ate.beliefs import BELIEFS
+from atepomdp.ate.build import STAY
 from atepomdp.ate.planning import STRATEGIES
 from atepomdp.behaviours import Behaviours, Trajectory, learn_behaviours
 from atepomdp.errors import SimulationError
 from atepomdp.layouts import Layout
 from atepomdp.simulation import teams
 from atepomdp.simulation.metrics import episode_frame
+from atepomdp.simulation.people import Person, PersonModel, noisy
 from atepomdp.simulation.robots.ate import DEFAULT_TIMING, TIMINGS
 from atepomdp.simulation.teammate import Teammate
 from atepomdp.simulation.teams import Banks
-from atepomdp.simulation.world import ORDERS, Body, View, World
+from atepomdp.simulation.world import ORDERS, Body, Sight, View, World
 
 MAX_STEPS = 10_000  # a guard against a bug, far beyond any real episode
 
@@ -62,6 +64,9 @@ class SimulationConfig:
     binary: str | None = None  # the pomdp-solve to run (default: the vendored build)
     location_observations: bool = False  # ATE teams: observe (move, cell)
     timing: str = DEFAULT_TIMING  # ATE teams: when a certain belief is acted on (`TIMINGS`)
+    people: int = 1  # the people the robot works with (the Human team's helper aside)
+    person: str = "learned"  # how they walk (`people.PersonModel`)
+    robust: bool = False  # ATE teams: models of the person model's paths, pauses, sensor
 
     def check(self) -> None:
         """SimulationError for a team, order, belief or option the simulation does not
@@ -91,6 +96,33 @@ class SimulationConfig:
             raise SimulationError(f"episodes must be at least 1, not {self.episodes}")
         if self.collision_cost < 0:
             raise SimulationError(f"the collision cost must be >= 0, not {self.collision_cost}")
+        model = self.person_model
+        if self.people < 1:
+            raise SimulationError(f"people must be at least 1, not {self.people}")
+        if self.people > 1 and not team.crowd:
+            crowds = ", ".join(t.name for t in teams.teams(lambda t: t.crowd))
+            raise SimulationError(
+                f"{team.label} works with one person only (with several: {crowds})"
+            )
+        if self.people > 1 and self.order != "random" and team.has_robot:
+            raise SimulationError(
+                f"with several people {team.label} runs in random order only: its robot "
+                "cannot tell whose turn an arranged order's next task is"
+            )
+        if self.robust and (not team.ate or team.full):
+            raise SimulationError(
+                f"robust models are for the per-perspective ATE teams, not {self.team!r}"
+            )
+        if self.location_observations and not model.learned:
+            raise SimulationError(
+                "location observations need the learned person (a pause or a noisy move "
+                "has no cell to pair it with)"
+            )
+
+    @property
+    def person_model(self) -> PersonModel:
+        """The people's `PersonModel` (SimulationError for a name it does not know)."""
+        return PersonModel.parse(self.person)
 
     @property
     def robot_belief(self) -> str | None:
@@ -118,18 +150,28 @@ def run_episode(
     rng: np.random.Generator,
     collision_cost: int = 1,
     trace: list[str] | None = None,
+    walks: Sequence[int] = (0,),
 ) -> list[dict[str, Any]]:
-    """Simulate one episode; one result row per teammate (see `metrics.EPISODE_COLUMNS`)."""
+    """Simulate one episode; one result row per teammate (see `metrics.EPISODE_COLUMNS`).
+
+    ``walks`` seeds what the person models draw: person i's pauses, detours and paths
+    from ``default_rng([*walks, 2, i])``, the noisy sensor from ``[*walks, 3]`` (the
+    learned person draws nothing from them).
+    """
     if collision_cost < 0:
         raise SimulationError(f"the collision cost must be >= 0, not {collision_cost}")
     world.collision_cost = collision_cost
     cell = world.layout.cell_of(start)
     bodies = {mate.name: Body(mate.name, cell, start) for mate in team}
-    for mate in team:
-        mate.begin(world, bodies[mate.name], rng)
     people = [m for m in team if m.kind == "person"]
     robots = [m for m in team if m.kind != "person"]
-    person = people[0]
+    for mate in team:
+        if isinstance(mate, Person):
+            walk = np.random.default_rng([*walks, 2, people.index(mate)])
+            mate.begin(world, bodies[mate.name], rng, walk)
+        else:
+            mate.begin(world, bodies[mate.name], rng)
+    sensor = np.random.default_rng([*walks, 3])
     counts: dict[str, Counter[str]] = {mate.name: Counter() for mate in team}
     done_by: dict[str, list[str]] = {mate.name: [] for mate in team}
     warning = {mate.name: 0 for mate in people}
@@ -138,27 +180,49 @@ def run_episode(
     for t in range(1, MAX_STEPS + 1):
         world.t = t
         lines: list[str] = []
-        previous = person.body.cell
-        before = (person.body.trajectory, person.body.progress)
-        observation: str | None = None
+        previous = {m.name: m.body.cell for m in people}
+        before = {m.name: (m.body.trajectory, m.body.progress) for m in people}
+        moved: dict[str, str | None] = dict.fromkeys(previous)
         for mate in people:
             kind, what, move = _turn_of_person(world, mate, t, warning, done_by)
             counts[mate.name][kind] += 1
-            if mate is person and move is not None:
-                observation = move
+            moved[mate.name] = move
             lines.append(f"{mate.name}: {kind} {what}".rstrip())
             if world.done:
                 break
         if not world.done:
-            place, k = _person_progress(person.body, before, observation is not None)
+            sights = tuple(
+                Sight(
+                    m.name,
+                    noisy(moved[m.name], m.model.noise, sensor),
+                    m.body.cell,
+                    previous[m.name],
+                    *_person_progress(m.body, before[m.name], moved[m.name] is not None),
+                )
+                for m in people
+                if isinstance(m, Person)
+            )
+            first = sights[0]
             for robot in robots:
-                view = View(t, world, robot.body, observation, person.body.cell, previous, place, k)
+                view = View(
+                    t,
+                    world,
+                    robot.body,
+                    first.observation,
+                    first.cell,
+                    first.previous_cell,
+                    first.place,
+                    first.k,
+                    sights,
+                )
                 kind, what, collided = _turn_of_robot(world, robot, view, done_by)
                 counts[robot.name][kind] += 1
                 if collided:
                     world.events.append((t, robot.name, "collision", collided))
                     collisions += 1
-                    warning[person.name] += collision_cost
+                    owner = world.claims.get(collided)
+                    warns = owner if owner in warning else people[0].name
+                    warning[warns] += collision_cost
                     robot.warned(collided, view)
                 lines.append(f"{robot.name}: {kind} {what}".rstrip())
                 if world.done:
@@ -209,6 +273,10 @@ def _turn_of_person(
         return "warn", "", None
     if body.busy:
         task = body.task
+        if isinstance(mate, Person):
+            if mate.stays():
+                return "act", f"stays on the way to {task}, at {body.cell}", STAY
+            mate.detours(world)
         move = world.act(body)
         return "act", _describe_move(body, task, move.label, done_by), move.label
     view = View(t, world, body, None, body.cell, body.cell, body.place, 0)
@@ -217,7 +285,7 @@ def _turn_of_person(
     task = mate.think(view)
     if task is None:  # a person always selects when something is free
         return "think", "", None
-    world.claim(body, task)
+    world.claim(body, task, mate.path(world, task) if isinstance(mate, Person) else None)
     return "think", f"-> {task}", None
 
 
@@ -312,7 +380,10 @@ def simulate(
         world = World(layout, behaviours, arranged, arranged=config.order == "arranged")
         play = np.random.default_rng([config.seed, episode, 1])
         lines = trace if (trace is not None and episode == 0) else None
-        for row in run_episode(world, mates, start, play, config.collision_cost, lines):
+        rows_of = run_episode(
+            world, mates, start, play, config.collision_cost, lines, (config.seed, episode)
+        )
+        for row in rows_of:
             row.update(episode=episode, start=start, order_of_tasks=",".join(arranged))
             rows.append(row)
         if after_episode is not None:
@@ -326,4 +397,9 @@ def simulate(
     frame["seed"] = config.seed
     if config.location_observations:
         frame["location_observations"] = True
+    if config.people > 1:
+        frame["people"] = config.people
+    if not config.person_model.learned or config.robust:
+        frame["person"] = config.person_model.name
+        frame["robust"] = config.robust
     return frame

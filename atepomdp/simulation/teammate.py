@@ -19,6 +19,7 @@ nothing). A robot that selects a task may owe thinking steps before it acts
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Iterable
 from typing import ClassVar
 
 import numpy as np
@@ -74,10 +75,12 @@ class Robot(Teammate):
         """Its list is empty."""
         return not self.todo
 
-    def nearest(self, exclude: str | None = None) -> str | None:
-        """The task of its list nearest to itself (Manhattan, ties by name)."""
+    def nearest(self, exclude: Iterable[str | None] = ()) -> str | None:
+        """The task of its list nearest to itself (Manhattan, ties by name), other than
+        those in ``exclude``."""
         cells = self.world.layout.objects
-        options = [t for t in self.todo if t != exclude]
+        skip = set(exclude)
+        options = [t for t in self.todo if t not in skip]
         if not options:
             return None
         return min(options, key=lambda t: (manhattan(self.body.cell, cells[t]), t))

@@ -5,10 +5,12 @@ A `Team` says what the command line calls it (``name``), what tables, figures an
 summaries call it (``label``; ``short`` in the findings' details), who is in it (the
 people, and how its robot is made), the colour of each of its bars and lines, and for the
 ATE teams the variant, whether the robot thinks with the full model, and which team is
-its per-perspective twin. The command line's ``--team`` choices, the experiment's grid,
-the report's tables, figures and findings all read this table; `make` builds a team's
-teammates. The dissertation's teams come first, in its column order; the full-model teams
-are this project's addition.
+its per-perspective twin; ``crowd`` teams also run with several people (`make` then
+names them ``human``, ``person2``, ...; ATE-POMDP (D)'s robot is then the factored
+one). The command line's ``--team`` choices, the experiment's grid, the report's tables,
+figures and findings all read this table; `make` builds a team's teammates. The
+dissertation's teams come first, in its column order; the full-model teams are this
+project's addition.
 """
 
 from __future__ import annotations
@@ -17,15 +19,21 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from atepomdp.ate.bank import bank_for, bank_name
+from atepomdp.ate.bank import RobustAtePolicies, bank_for, bank_name
 from atepomdp.ate.beliefs import BELIEF_LABELS, BELIEFS
 from atepomdp.ate.model import AteModel
 from atepomdp.ate.planning import solver_for
-from atepomdp.behaviours import Behaviours
+from atepomdp.behaviours import Behaviours, path_distribution
 from atepomdp.errors import SimulationError
 from atepomdp.pomdp.protocols import PolicyBank
 from atepomdp.simulation.people import Person
-from atepomdp.simulation.robots import AteRobot, DistanceRobot, FullAteRobot, RandomRobot
+from atepomdp.simulation.robots import (
+    AteRobot,
+    DistanceRobot,
+    FactoredAteRobot,
+    FullAteRobot,
+    RandomRobot,
+)
 from atepomdp.simulation.teammate import Teammate
 from atepomdp.simulation.world import ORDERS
 
@@ -62,6 +70,7 @@ class Team:
     variant: str | None = None  # D or S for the ATE teams
     full: bool = False  # the robot thinks with the full model of every perspective
     twin: str | None = None  # a full team's per-perspective counterpart
+    crowd: bool = False  # it runs with several people (`SimulationConfig.people`)
 
     @property
     def ate(self) -> bool:
@@ -140,7 +149,11 @@ def make(
     """
     config.check()
     team = get(config.team)
-    mates: list[Teammate] = [Person(name) for name in team.people]
+    names = list(team.people)
+    if config.people > 1:  # the observed people, then the Human team's helper
+        names = ["human", *(f"person{i}" for i in range(2, config.people + 1)), *names[1:]]
+    model = config.person_model
+    mates: list[Teammate] = [Person(name, model) for name in names]
     if team.robot is not None:
         mates.append(team.robot(Setup(team, config, behaviours, policies)))
     return mates
@@ -179,22 +192,37 @@ def _ate(robot: type[AteRobot] | type[FullAteRobot]) -> RobotFactory:
         """The robot, with the given bank or one solving with the configured method."""
         config = setup.config
         name = setup.team.bank_name(config.location_observations)
+        name += "-robust" if config.robust else ""
+        bank: PolicyBank[AteModel]
         if setup.policies is not None:
             bank = setup.policies(name)
+        elif config.robust:
+            solve = solver_for(config.method, binary=config.binary)
+            model = config.person_model
+            bank = RobustAtePolicies(
+                setup.behaviours,
+                setup.team.variant or "D",
+                solve=solve,
+                paths=path_distribution(setup.behaviours, model.any_shortest),
+                pause=model.pause,
+                noise=model.noise,
+            )
         else:
             solve = solver_for(config.method, binary=config.binary)
             bank = bank_for(setup.behaviours, name, solve=solve)
         belief = config.belief or "partial"
+        if config.people > 1:
+            return FactoredAteRobot("robot", bank, belief)
         return robot("robot", bank, belief, config.location_observations, config.timing)
 
     return make_robot
 
 
 for _team in (
-    Team("none", "None", "None", {"": "#000000"}),
-    Team("human", "Human", "Human", {"": "#7f7f7f"}, people=("human", "human2")),
-    Team("random", "Random", "Random", {"": "#d62728"}, robot=_random),
-    Team("distance", "Distance", "Distance", {"": "#ff7f0e"}, robot=_distance),
+    Team("none", "None", "None", {"": "#000000"}, crowd=True),
+    Team("human", "Human", "Human", {"": "#7f7f7f"}, people=("human", "human2"), crowd=True),
+    Team("random", "Random", "Random", {"": "#d62728"}, robot=_random, crowd=True),
+    Team("distance", "Distance", "Distance", {"": "#ff7f0e"}, robot=_distance, crowd=True),
     Team(
         "ate-d",
         "ATE-POMDP (D)",
@@ -202,6 +230,7 @@ for _team in (
         {"partial": "#1f77b4", "full": "#17becf"},
         robot=_ate(AteRobot),
         variant="D",
+        crowd=True,
     ),
     Team(
         "ate-s",

@@ -36,6 +36,20 @@ class Body:
 
 
 @dataclass(frozen=True)
+class Sight:
+    """What a robot sees of one person in step t: its move label (None when it did not
+    act; ``stay`` when it stood still), its cell before and after, where its current
+    trajectory started and how many of its moves were done before this step."""
+
+    name: str
+    observation: str | None
+    cell: Cell
+    previous_cell: Cell
+    place: str
+    k: int
+
+
+@dataclass(frozen=True)
 class View:
     """What a teammate is shown at its turn in step t (the person has already moved).
 
@@ -43,6 +57,7 @@ class View:
     warned or idled. ``person_place`` and ``person_k`` are where the person's current
     trajectory started and how many of its moves were done before this step (the robot's
     "counting time steps" of b_partial, and the true perspective a reset re-initialises to).
+    With several people ``sights`` holds what it sees of each.
     """
 
     t: int
@@ -53,6 +68,7 @@ class View:
     person_previous_cell: Cell
     person_place: str
     person_k: int
+    sights: tuple[Sight, ...] = ()  # every person's, the observed one (above) first
 
 
 class World:
@@ -95,12 +111,13 @@ class World:
             return f"out of order (next is {self.next_in_order()})"
         return None
 
-    def claim(self, body: Body, task: str) -> None:
-        """``body`` takes ``task``: its trajectory from where it stands starts."""
+    def claim(self, body: Body, task: str, trajectory: Trajectory | None = None) -> None:
+        """``body`` takes ``task``: its trajectory from where it stands (the learned one
+        unless given) starts."""
         self.claims[task] = body.name
         self.events.append((self.t, body.name, "claim", task))
         body.task = task
-        body.trajectory = self.behaviours.of(body.place, task)
+        body.trajectory = trajectory or self.behaviours.of(body.place, task)
         body.progress = 0
 
     def act(self, body: Body) -> Move:

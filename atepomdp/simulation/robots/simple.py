@@ -44,7 +44,9 @@ class DistanceRobot(Robot):
     1); the inferred task leaves its list and it picks the next one after it in the order.
     After a warning it drops the task it picked and picks again (without inference) in
     the warning step, a step that is not counted as thinking (table 4.1's thinking time
-    4.00 ± 0.00 though 7 of its 20 episodes collided).
+    4.00 ± 0.00 though 7 of its 20 episodes collided). With several people (random order)
+    it infers a task for each one close enough to an object and picks one none of them
+    heads for, once any of them is.
     """
 
     def __init__(self, name: str, threshold: int = 3, arranged_threshold: int = 2) -> None:
@@ -56,6 +58,7 @@ class DistanceRobot(Robot):
         """A fresh list, nothing inferred yet."""
         super().begin(world, body, rng)
         self.inferred: str | None = None
+        self.heading: set[str] = set()  # with several people: where the others head
         self.repick = False
 
     def warned(self, task: str, view: View) -> None:
@@ -82,24 +85,40 @@ class DistanceRobot(Robot):
         self.note = f"person heads for {inferred}; picks {chosen}"
         return self.select(chosen)
 
+    def _others(self, view: View) -> set[str]:
+        """With several people: the tasks the other people head for (random order)."""
+        return {
+            task for sight in view.sights[1:] if (task := self._nearest_to(sight.cell)) is not None
+        }
+
     def _infer(self, view: View) -> str | None:
         """The task it takes the person to be doing, or None while nothing is close."""
-        cells = self.world.layout.objects
         if self.world.arranged:
+            cells = self.world.layout.objects
             task = next((t for t in self.world.order if t in self.todo), None)
             if task is None or manhattan(view.person_cell, cells[task]) >= self.arranged_threshold:
                 return None
             return task
+        first = self._nearest_to(view.person_cell)
+        self.heading = self._others(view)
+        if first is None and self.heading:  # another person gives itself away first
+            return min(self.heading)
+        return first
+
+    def _nearest_to(self, cell: tuple[int, int]) -> str | None:
+        """The task of its list a person on ``cell`` is taken to head for: nearer than the
+        threshold (the nearest, ties by name), else None."""
+        cells = self.world.layout.objects
         near = [
             (distance, task)
             for task in self.todo
-            if (distance := manhattan(view.person_cell, cells[task])) < self.threshold
+            if (distance := manhattan(cell, cells[task])) < self.threshold
         ]
         return min(near)[1] if near else None
 
     def _choose(self, inferred: str | None) -> str | None:
         """Its own task: the next after the inferred one in arranged order, else the
-        nearest of its list other than the inferred one."""
+        nearest of its list other than those the people head for."""
         if self.world.arranged and inferred is not None:
             return self.after_in_order(inferred)
-        return self.nearest(exclude=inferred)
+        return self.nearest(exclude={inferred, *self.heading})

@@ -1,0 +1,209 @@
+"""The ATE-POMDP (D) robot for several people: one belief per person, a task nobody does.
+
+Each person has a tracker of its own: the D model of the perspective the robot last saw
+that person on (its start, or the object it indicated for that person last), a belief
+started as the dissertation's robot starts one (``b_partial`` with that person's
+progress, or ``b_full``, over the tasks still on its list) and updated by that person's
+moves alone; a move the belief cannot explain is a reset to the person's true
+perspective, as for the one-person robot. Certainties are shared (`exclude_certain`): a
+task one person is certain to be doing leaves the others' beliefs. When its policy
+indicates ``human_X`` for a person, X leaves the robot's list and the tracker keeps
+following that person (a new trajectory after X starts from X without a reset). Once
+every person has been indicated in this thinking phase, the robot picks the task of its
+list nearest to itself, which nobody it watched is doing, in that same step, and
+executes the indicating action in its next step (the default timing of `BeliefRobot`).
+After a collision it picks again in the warning step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from atepomdp.ate.beliefs import BELIEFS, b_full, b_partial
+from atepomdp.ate.factored import exclude_certain, held_tasks
+from atepomdp.ate.model import AteModel
+from atepomdp.errors import BeliefError, ImpossibleObservation, SimulationError
+from atepomdp.pomdp.belief import DiscreteUpdater
+from atepomdp.pomdp.protocols import Policy, PolicyBank
+from atepomdp.simulation.teammate import Robot
+from atepomdp.simulation.world import Body, Sight, View, World
+
+
+@dataclass
+class Tracker:
+    """What the robot believes of one person: its model, policy and belief, and what it
+    indicated for that person."""
+
+    perspective: str
+    model: AteModel | None = None
+    policy: Policy | None = None
+    b: np.ndarray | None = None
+    inferred: str | None = None  # the task it indicated for this person last
+    indicated: bool = False  # in this thinking phase
+    seen: int = 0
+
+
+class FactoredAteRobot(Robot):
+    """The ATE-POMDP (D) robot of several people (see the module)."""
+
+    def __init__(self, name: str, policies: PolicyBank[AteModel], belief: str = "partial") -> None:
+        super().__init__(name)
+        if belief not in BELIEFS:
+            raise SimulationError(f"belief must be 'partial' or 'full', not {belief!r}")
+        if policies.variant != "D":
+            raise SimulationError("the robot of several people indicates their tasks: D only")
+        self.policies = policies
+        self.belief_kind = belief
+
+    def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
+        """No person tracked yet; every one starts where the robot does."""
+        super().begin(world, body, rng)
+        self.trackers: dict[str, Tracker] = {}
+        self.own: set[str] = set()
+        self.repick = False
+        # (person, t, task indicated, its mass, observations seen)
+        self.indications: list[tuple[str, int, str, float, int]] = []
+
+    def warned(self, task: str, view: View) -> None:
+        """Pick again (without inference) in the warning step."""
+        self.own.discard(task)
+        self.repick = True
+        self.owed_thinking = 0
+
+    def select(self, task: str | None) -> str | None:
+        """Take ``task`` off its list; it is its own unless a warning says otherwise."""
+        if task is not None:
+            self.own.add(task)
+        return super().select(task)
+
+    def think(self, view: View) -> str | None:
+        """Follow every person's moves; pick once each one has been indicated."""
+        if self.repick:
+            self.repick = False
+            task = self.select(self.nearest())
+            self.note = f"after the warning; picks {task}"
+            return task
+        notes = []
+        for sight in view.sights:
+            tracker = self.trackers.setdefault(sight.name, Tracker(self.body.place))
+            notes.append(self._follow(tracker, sight))
+        self._share()
+        for sight in view.sights:
+            self._indicate(self.trackers[sight.name], sight, view.t)
+        pending = [s.name for s in view.sights if not self.trackers[s.name].indicated]
+        summary = "; ".join(f"{s.name}: {n}" for s, n in zip(view.sights, notes, strict=True))
+        if pending:
+            self.note = f"{summary}; waits for {', '.join(pending)}"
+            return None
+        for tracker in self.trackers.values():
+            tracker.indicated = False
+            tracker.b = None
+        task = self.select(self.nearest())
+        self.owed_thinking = 1 if task is not None else 0
+        self.note = f"{summary}; picks {task}"
+        return task
+
+    def _follow(self, tracker: Tracker, sight: Sight) -> str:
+        """Have a belief of this person and feed it this step's move; what happened."""
+        note = ""
+        if tracker.b is None and not self._start(tracker, sight, tracker.perspective, False):
+            self.resets += 1
+            note = f"reset to {sight.place}; "
+            if not self._start(tracker, sight, sight.place, True):
+                return note + "no model fits"
+        if sight.observation is None:
+            return note + "nothing to see"
+        try:
+            tracker.b = self._update(tracker, sight.observation)
+            tracker.seen += 1
+            return note + f"saw {sight.observation}"
+        except ImpossibleObservation:
+            pass
+        after = tracker.inferred if tracker.indicated else None
+        if after is not None and self._start(tracker, sight, after, False):
+            tracker.indicated = False  # its next task, from the one it was certain of
+            if self._observe(tracker, sight):
+                return note + f"done with {after}, saw {sight.observation}"
+        self.resets += 1
+        if self._start(tracker, sight, sight.place, True) and self._observe(tracker, sight):
+            return note + f"reset to {sight.place}, saw {sight.observation}"
+        tracker.b = None
+        return note + f"reset to {sight.place}: {sight.observation} fits no trajectory"
+
+    def _observe(self, tracker: Tracker, sight: Sight) -> bool:
+        """Feed this step's move to a fresh belief; False when it cannot explain it."""
+        assert sight.observation is not None
+        try:
+            tracker.b = self._update(tracker, sight.observation)
+        except ImpossibleObservation:
+            tracker.b = None
+            return False
+        tracker.seen = 1
+        return True
+
+    def _start(self, tracker: Tracker, sight: Sight, perspective: str, reset: bool) -> bool:
+        """A belief of this person from ``perspective`` over the tasks still possible
+        (its list; after a reset every task it has not done itself)."""
+        pool = set(self.world.tasks) - self.own if reset else set(self.todo)
+        others = {
+            t.inferred
+            for t in self.trackers.values()
+            if t is not tracker and t.indicated and t.inferred is not None
+        }
+        tasks = sorted(pool - others - {perspective})
+        tracker.seen = 0
+        if not tasks:
+            tracker.b = None
+            return False
+        model, policy = self.policies.get(perspective)
+        tracker.model, tracker.policy, tracker.perspective = model, policy, perspective
+        try:
+            if self.belief_kind == "partial":
+                tracker.b = b_partial(model, sight.k, tasks)
+            else:
+                tracker.b = b_full(model, tasks)
+        except BeliefError:
+            tracker.b = None
+            return False
+        return True
+
+    def _update(self, tracker: Tracker, observation: str) -> np.ndarray:
+        """The belief after ``wait`` and the person's move (impossible when the model
+        never emits it)."""
+        assert tracker.model is not None and tracker.b is not None
+        pomdp = tracker.model.pomdp
+        if observation not in pomdp.observations:
+            raise ImpossibleObservation("wait", observation, tracker.b)
+        return DiscreteUpdater(pomdp).update(tracker.b, AteModel.WAIT, observation)
+
+    def _share(self) -> None:
+        """Take the tasks some person is certain of out of the others' beliefs."""
+        names = list(self.trackers)
+        parts = [
+            (t.model, t.b) if t.model is not None and t.b is not None else None
+            for t in self.trackers.values()
+        ]
+        for name, b in zip(names, exclude_certain(parts), strict=True):
+            if b is not None:
+                self.trackers[name].b = b
+
+    def _indicate(self, tracker: Tracker, sight: Sight, t: int) -> None:
+        """Act on this person's policy: ``human_X`` indicates X (X leaves the list)."""
+        if tracker.indicated or tracker.b is None:
+            return
+        assert tracker.model is not None and tracker.policy is not None
+        action = int(tracker.policy.action(tracker.b))
+        if action == AteModel.WAIT:
+            return
+        task = tracker.model.task_of(action)
+        assert task is not None
+        mass = tracker.model.task_mass(tracker.b)[task]
+        self.indications.append((sight.name, t, task, mass, tracker.seen))
+        if held_tasks(tracker.model, tracker.b) != [task]:
+            self.uncertain += 1
+        tracker.inferred, tracker.indicated = task, True
+        tracker.perspective = task
+        if task in self.todo:
+            self.todo.remove(task)
