@@ -399,8 +399,9 @@ def robust_ate_model(
     twin (which emits ``stay`` and moves on as the node does); a collected node goes to
     terminal. With ``noise`` the robot sees each move as emitted with 1 - noise and as any
     other of the five moves with noise / 4. Rewards as the dissertation's model; a wrong
-    task action costs max(N, tasks / smallest prefix probability) x (correct + horizon x
-    |wait|), so it is never optimal before certainty, whatever the weights. With noise
+    task action costs max(N, tasks / smallest path probability) x (correct + horizon x
+    |wait|): a state of a belief holds at least that probability over the tasks (the
+    moves seen fix the prefix), so the action is never optimal before certainty. With noise
     the robot is never certain: unless ``rewards`` are given, it wagers (±100).
 
     Args:
@@ -479,7 +480,7 @@ def robust_ate_model(
             O[:, s, z_of[node.emits]] = 1.0
     horizon = max(len(t) for t in longest) + 2
     if rewards is None:
-        smallest = min(n.weight for n in nodes if n.weight > 0)
+        smallest = min(w for t in chosen for _, w in paths[(perspective, t)])
         scale = max(terminal, math.ceil(len(tasks_) / smallest - 1e-9))
         rewards = AteRewards(wrong=-100.0) if noise > 0 else AteRewards()
         wrong = rewards.wrong_for(scale, horizon)
