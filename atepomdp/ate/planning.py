@@ -8,10 +8,11 @@ pomdp-solve's ``-fg_beliefs``), which is exact at every belief the simulation me
 takes a fraction of a second where incprune can take minutes.
 
 Two rules choose between them. ``auto`` (the simulation's default, `solver_for`) solves
-models of up to `AUTO_MAX_STATES` states exactly (all of Sample's) and larger ones by the
-grid. A `Planner` (the experiment's) tries exact incprune within a time budget and falls
-back to the grid when it does not finish (`Planner.plan`); a full model gets a smaller
-budget, and one of more than `FULL_EXACT_MAX_STATES` states goes to the grid at once.
+models of up to `AUTO_MAX_STATES` states exactly (all of Sample's) and larger ones, or
+ones with a noisy sensor, by the grid. A `Planner` (the experiment's) tries exact
+incprune within a time budget and falls back to the grid when it does not finish
+(`Planner.plan`); a full model gets a smaller budget, and one of more than
+`FULL_EXACT_MAX_STATES` states goes to the grid at once.
 """
 
 from __future__ import annotations
@@ -130,6 +131,14 @@ def grid(cache: Cache = True, binary: str | None = None, record: Record | None =
     return lambda model: _policy(grid_solver(model, binary=binary, cache=cache), model, record)
 
 
+def _small_and_certain(model: AteModel) -> bool:
+    """Whether ``auto`` solves ``model`` exactly: at most `AUTO_MAX_STATES` states, and
+    every observation certain (a noisy sensor makes the exact value function's vectors
+    multiply beyond reach, while the grid stays fast)."""
+    O = model.pomdp.O  # noqa: E741
+    return model.pomdp.n_states <= AUTO_MAX_STATES and bool(np.all((O == 0) | (O == 1)))
+
+
 def solver_for(
     method: str = "auto",
     cache: Cache = True,
@@ -137,8 +146,8 @@ def solver_for(
     record: Record | None = None,
 ) -> Solve:
     """The solve function of a strategy: ``incprune`` (exact everywhere), ``grid`` (exact at
-    the run-time beliefs, far faster), ``auto`` (incprune up to `AUTO_MAX_STATES` states,
-    else grid).
+    the run-time beliefs, far faster), ``auto`` (incprune up to `AUTO_MAX_STATES` states
+    with certain observations, else grid).
 
     Args:
         method: one of `STRATEGIES`.
@@ -156,7 +165,7 @@ def solver_for(
     if method == "grid":
         return points
     if method == "auto":
-        return lambda model: (exact if model.pomdp.n_states <= AUTO_MAX_STATES else points)(model)
+        return lambda model: (exact if _small_and_certain(model) else points)(model)
     raise AteError(f"unknown method {method!r} (methods: {', '.join(STRATEGIES)})")
 
 

@@ -90,6 +90,12 @@ class PersonModel:
         return "+".join(parts) or "learned"
 
     @property
+    def seen_wrong(self) -> float:
+        """How often the robot sees a move other than the planned one: a noisy report or a
+        detour (the robust models' observation noise; their paths cannot hold detours)."""
+        return 1.0 - (1.0 - self.noise) * (1.0 - self.detour)
+
+    @property
     def learned(self) -> bool:
         """Whether it is the dissertation's person (nothing drawn beyond its choices)."""
         return self == PersonModel()

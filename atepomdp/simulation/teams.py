@@ -205,7 +205,7 @@ def _ate(robot: type[AteRobot] | type[FullAteRobot]) -> RobotFactory:
                 solve=solve,
                 paths=path_distribution(setup.behaviours, model.any_shortest),
                 pause=model.pause,
-                noise=model.noise,
+                noise=model.seen_wrong,
             )
         else:
             solve = solver_for(config.method, binary=config.binary)
