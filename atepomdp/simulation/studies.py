@@ -119,7 +119,7 @@ class SolveLog:
         self.rows.append((pomdp.n_states, len(pomdp.observations), solution.wall_time))
 
 
-def _always(bank: PolicyBank[AteModel]) -> Callable[[str], PolicyBank[AteModel]]:
+def only_bank(bank: PolicyBank[AteModel]) -> Callable[[str], PolicyBank[AteModel]]:
     """The ``policies`` of `simulate` that answers every name with ``bank``."""
     return lambda _name: bank
 
@@ -174,7 +174,7 @@ def location_study(
                     layout,
                     config,
                     behaviours=behaviours,
-                    policies=_always(bank),
+                    policies=only_bank(bank),
                     after_episode=tally,
                 )
                 tallies[(team, belief)] = tally

@@ -35,7 +35,7 @@ from atepomdp.simulation import teams
 from atepomdp.simulation.loop import SimulationConfig, simulate
 from atepomdp.simulation.people import PersonModel
 from atepomdp.simulation.robots import BeliefRobot
-from atepomdp.simulation.studies import true_task
+from atepomdp.simulation.studies import only_bank, true_task
 from atepomdp.simulation.teammate import Teammate
 from atepomdp.simulation.world import World
 
@@ -155,7 +155,7 @@ class RobustnessStudy(StudyKind):
                 layout,
                 config,
                 behaviours=behaviours,
-                policies=lambda _name, bank=bank: bank,
+                policies=only_bank(bank),
                 after_episode=tally,
                 robust=models == "robust",
             )
