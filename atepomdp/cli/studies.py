@@ -3,9 +3,11 @@
 Chapter 4's teams on ``--random-layouts N`` random layouts (on Dask: a LocalCluster by
 default, ``--scheduler tcp://HOST:PORT`` for a cluster; ``--jobs N`` for processes on
 one machine), and the scaling study of the models' sizes and solve costs (one
-measurement at a time, in this process). Results stream to DIR/KIND/parts/*.parquet as
-tasks finish; running the command again does only what is missing. When a study is
-complete its rows are in DIR/KIND.parquet, and DIR/report.md shows every study.
+measurement at a time, in this process), the ATE robot against realistic people
+(single-trajectory and robust models) and the teams of several people. Results stream
+to DIR/KIND/parts/*.parquet as tasks finish; running the command again does only what is
+missing. When a study is complete its rows are in DIR/KIND.parquet, and DIR/report.md
+shows every study.
 """
 
 from __future__ import annotations
@@ -135,6 +137,18 @@ class _Progress:
     show_default=True,
     help="Seconds after which a scaling measurement is stopped (it fits within 10 s).",
 )
+@click.option(
+    "--robustness/--no-robustness",
+    default=True,
+    show_default=True,
+    help="Also run the ATE robot against pauses, detours and a noisy sensor (Sample).",
+)
+@click.option(
+    "--people-study/--no-people-study",
+    default=True,
+    show_default=True,
+    help="Also run the teams of one and two people (Sample, 7x7).",
+)
 @click.pass_context
 def command(
     ctx: click.Context,
@@ -148,10 +162,19 @@ def command(
     scaling: bool,
     scaling_replicates: int,
     scaling_limit: float,
+    robustness: bool,
+    people_study: bool,
 ) -> None:
     """Run the studies at scale into OUT (resumable) and write OUT/report.md."""
     from atepomdp.errors import ExperimentError
-    from atepomdp.experiment.studies import Engine, GeneralisationStudy, StudyStore, run_study
+    from atepomdp.experiment.studies import (
+        Engine,
+        GeneralisationStudy,
+        PeopleStudy,
+        RobustnessStudy,
+        StudyStore,
+        run_study,
+    )
     from atepomdp.experiment.studies.scaling import ScalingStudy
     from atepomdp.experiment.studies.store import pyarrow
     from atepomdp.report.studies import write_studies_report
@@ -171,6 +194,10 @@ def command(
         studies.append(
             ScalingStudy(replicates=scaling_replicates, seed=seed, hard_limit=scaling_limit)
         )
+    if robustness:
+        studies.append(RobustnessStudy(episodes=episodes, seed=seed))
+    if people_study:
+        studies.append(PeopleStudy(episodes=episodes, seed=seed))
     for study in studies:
         tasks = len(study.tasks())
         where = "this process, one at a time" if study.timed else engine.describe()

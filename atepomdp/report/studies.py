@@ -7,6 +7,9 @@ mean ± 1.96 standard errors); and each §4.3 finding tested on every random lay
 same way as on the dissertation's own numbers (`atepomdp.report.findings`), with the
 share of layouts it holds on and its Wilson interval. Scaling: the models' sizes, seeds,
 solve costs and memory per size, and where each set of models stops fitting.
+Robustness: the D robot's indication accuracy, collisions, resets and thinking against
+pauses, detours and sensor noise, single-trajectory against robust models. People: the
+teams of several people, total time, collisions and tasks per person.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from matplotlib.figure import Figure
 
 from atepomdp import _io
 from atepomdp.experiment.studies.generalisation import GeneralisationStudy
+from atepomdp.experiment.studies.people import PeopleStudy, RobustnessStudy
 from atepomdp.experiment.studies.scaling import ScalingStudy
 from atepomdp.experiment.studies.store import read_results
 from atepomdp.pomdp.pictures import save_figure
@@ -528,12 +532,268 @@ def scaling_section(out: Path, results: pd.DataFrame, study: ScalingStudy) -> li
     return lines
 
 
+def _episodes_of(results: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
+    """One row per episode of each configuration (the episode-level metrics)."""
+    return results.drop_duplicates([*keys, "episode"])
+
+
+def robustness_table(results: pd.DataFrame) -> pd.DataFrame:
+    """Per factor, value and model set: the share of indications that named the person's
+    true task (Wilson interval over the indications), and the mean collisions, resets,
+    thinking and total time per episode (95% intervals over the episodes)."""
+    rows = []
+    for (factor, value, models), part in results.groupby(["factor", "value", "models"], sort=True):
+        indications, correct = int(part["indications"].sum()), int(part["correct"].sum())
+        low, high = wilson_interval(correct, indications)
+        row: dict[str, Any] = {
+            "factor": factor,
+            "value": value,
+            "models": models,
+            "episodes": len(part),
+            "indications": indications,
+            "accuracy": correct / indications if indications else math.nan,
+            "accuracy_low": low,
+            "accuracy_high": high,
+        }
+        for metric in ("collisions", "resets", "thinking", "total_time", "uncertain"):
+            mean, lo, hi = mean_interval(part[metric])
+            row.update({metric: mean, f"{metric}_low": lo, f"{metric}_high": hi})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+_MODEL_STYLE = {"single": ("o-", "#1f77b4"), "robust": ("s--", "#d62728")}
+
+
+def robustness_figure(table: pd.DataFrame, path: Path) -> Path:
+    """Accuracy, collisions, resets and thinking time against each factor's value, one
+    line per model set, with 95% intervals."""
+    factors = list(dict.fromkeys(table["factor"]))
+    metrics = (
+        ("accuracy", "indications right"),
+        ("collisions", "collisions / episode"),
+        ("resets", "resets / episode"),
+        ("thinking", "robot thinking steps"),
+    )
+    fig, axes = plt.subplots(
+        len(metrics), len(factors), figsize=(4.2 * len(factors), 2.6 * len(metrics)), squeeze=False
+    )
+    for column, factor in enumerate(factors):
+        for row, (metric, label) in enumerate(metrics):
+            ax = axes[row][column]
+            for models, part in table[table["factor"] == factor].groupby("models", sort=False):
+                style, colour = _MODEL_STYLE.get(str(models), ("x-", "black"))
+                part = part.sort_values("value")
+                mean = part[metric].to_numpy(dtype=float)
+                low = part[f"{metric}_low"].to_numpy(dtype=float)
+                high = part[f"{metric}_high"].to_numpy(dtype=float)
+                err = np.nan_to_num(np.vstack([mean - low, high - mean])).clip(min=0)
+                ax.errorbar(part["value"], mean, yerr=err, fmt=style, color=colour, capsize=3)
+                ax.plot([], [], style, color=colour, label=f"{models} models")
+            ax.set_xlabel(factor)
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3)
+            if row == 0:
+                ax.set_title(factor)
+                ax.legend(fontsize=7)
+    fig.suptitle("ATE-POMDP (D) with realistic people: means and 95% intervals")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def robustness_section(out: Path, results: pd.DataFrame) -> list[str]:
+    """The robustness study's section: its table, figure and what it shows."""
+    table = robustness_table(results)
+    (out / "tables").mkdir(parents=True, exist_ok=True)
+    _io.write_csv(out / "tables" / "robustness.csv", table)
+    figure = robustness_figure(table, out / "figures" / "robustness.png")
+    shown = pd.DataFrame(
+        {
+            "factor": table["factor"],
+            "value": table["value"].map(lambda v: f"{v:g}"),
+            "models": table["models"],
+            "indications right": [
+                _interval(*r)
+                for r in table[["accuracy", "accuracy_low", "accuracy_high"]].to_numpy()
+            ],
+            **{
+                name: [
+                    _interval(*r)
+                    for r in table[[metric, f"{metric}_low", f"{metric}_high"]].to_numpy()
+                ]
+                for name, metric in (
+                    ("collisions", "collisions"),
+                    ("resets", "resets"),
+                    ("thinking", "thinking"),
+                    ("total time", "total_time"),
+                )
+            },
+        }
+    )
+    layouts_ = ", ".join(sorted(set(results["layout"])))
+    episodes = int(results.groupby(["task", "models"])["episode"].nunique().max())
+    sentences = []
+    for factor in dict.fromkeys(table["factor"]):
+        part = table[table["factor"] == factor]
+        top = part["value"].max()
+        at = part[part["value"] == top].set_index("models")
+        if not {"single", "robust"} <= set(at.index):
+            continue
+        single, robust = at.loc["single"], at.loc["robust"]
+        sentences.append(
+            f"at {factor} {top:g} the single-trajectory robot resets "
+            f"{_interval(single['resets'], single['resets_low'], single['resets_high'])} times "
+            "an episode and the robust one "
+            f"{_interval(robust['resets'], robust['resets_low'], robust['resets_high'])}, "
+            f"with {100 * single['accuracy']:.0f}% and {100 * robust['accuracy']:.0f}% of "
+            "their indications right"
+        )
+    return [
+        "## Realistic people: the single-trajectory model against the robust one",
+        "",
+        f"The ATE-POMDP (D) robot (b_partial, random order) on {layouts_}, {episodes} episodes "
+        "per value and model set, the same episodes for both: the person pauses (p, the "
+        "robust models' dwell states), detours (ε) or is seen through a noisy sensor (q); "
+        "the robust models see a detour as a wrong move (noise 1 - (1 - q)(1 - ε)). "
+        "Indications right: the share naming the person's true task (Wilson 95% interval "
+        "over the indications); the rest are means per episode with 95% intervals. "
+        "Rows: `robustness.parquet`.",
+        "",
+        *markdown_table(shown),
+        "",
+        f"![robustness]({figure.relative_to(out)})",
+        "",
+        "What it shows: " + ("; ".join(sentences) or "no factor has both model sets") + ".",
+        "",
+    ]
+
+
+def people_table(results: pd.DataFrame) -> pd.DataFrame:
+    """Per layout, number of people and team: total time, collisions and resets per
+    episode, each person's and the robot's tasks (95% intervals over the episodes)."""
+    rows = []
+    for (layout, people, team), part in results.groupby(["layout", "people", "team"], sort=False):
+        episodes = _episodes_of(part, ["layout", "people", "team"])
+        row: dict[str, Any] = {
+            "layout": layout,
+            "people": int(people),
+            "team": team,
+            "label": teams.get(str(team)).label,
+            "episodes": len(episodes),
+        }
+        for metric in ("total_time", "collisions", "resets"):
+            mean, lo, hi = mean_interval(episodes[metric])
+            row.update({metric: mean, f"{metric}_low": lo, f"{metric}_high": hi})
+        persons = part[part["role"] == "person"]
+        row["person_tasks"] = " / ".join(
+            f"{persons[persons['teammate'] == who]['tasks'].mean():.2f}"
+            for who in dict.fromkeys(persons["teammate"])
+        )
+        robot = part[part["role"] != "person"]
+        row["robot_tasks"] = float(robot["tasks"].mean()) if len(robot) else math.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def people_figure(table: pd.DataFrame, path: Path) -> Path:
+    """Per layout, each team's total time with 1, 2, ... people (95% intervals)."""
+    layouts_ = list(dict.fromkeys(table["layout"]))
+    fig, axes = plt.subplots(1, len(layouts_), figsize=(6 * len(layouts_), 4.2), squeeze=False)
+    counts = sorted(set(table["people"]))
+    width = 0.8 / max(len(counts), 1)
+    for ax, layout in zip(axes[0], layouts_, strict=True):
+        part = table[table["layout"] == layout]
+        labels = list(dict.fromkeys(part["label"]))
+        xs = np.arange(len(labels))
+        for i, n in enumerate(counts):
+            bars = part[part["people"] == n].set_index("label").reindex(labels)
+            mean = bars["total_time"].to_numpy(dtype=float)
+            err = np.nan_to_num(
+                np.vstack([mean - bars["total_time_low"], bars["total_time_high"] - mean])
+            ).clip(min=0)
+            ax.bar(xs + i * width, mean, width, yerr=err, capsize=3, label=f"{n} people")
+        ax.set_xticks(xs + width * (len(counts) - 1) / 2, labels, fontsize=8)
+        ax.set_ylabel("total time (steps)")
+        ax.set_title(layout)
+        ax.grid(axis="y", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Teams of several people: total time, means and 95% intervals")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def people_section(out: Path, results: pd.DataFrame) -> list[str]:
+    """The study of several people's section: its table, figure and what it shows."""
+    table = people_table(results)
+    (out / "tables").mkdir(parents=True, exist_ok=True)
+    _io.write_csv(out / "tables" / "people.csv", table)
+    figure = people_figure(table, out / "figures" / "people.png")
+    shown = pd.DataFrame(
+        {
+            "layout": table["layout"],
+            "people": table["people"],
+            "team": table["label"],
+            **{
+                name: [
+                    _interval(*r)
+                    for r in table[[metric, f"{metric}_low", f"{metric}_high"]].to_numpy()
+                ]
+                for name, metric in (
+                    ("total time", "total_time"),
+                    ("collisions", "collisions"),
+                    ("resets", "resets"),
+                )
+            },
+            "tasks per person": table["person_tasks"],
+            "robot's tasks": table["robot_tasks"],
+        }
+    )
+    episodes = int(table["episodes"].max())
+    sentences = []
+    most = int(table["people"].max())
+    for layout in dict.fromkeys(table["layout"]):
+        part = table[(table["layout"] == layout) & (table["people"] == most)]
+        robots = part[part["team"].map(lambda t: teams.get(t).has_robot)]
+        if robots.empty:
+            continue
+        best = robots.sort_values("total_time").iloc[0]
+        alone = part[~part["team"].map(lambda t: teams.get(t).has_robot)]
+        versus = (
+            f" against {alone.iloc[0]['total_time']:.2f} for the people alone" if len(alone) else ""
+        )
+        sentences.append(
+            f"on {layout} with {most} people {best['label']} is the fastest robot team "
+            f"({_interval(best['total_time'], best['total_time_low'], best['total_time_high'])}"
+            f" steps{versus}, {best['collisions']:.2f} collisions an episode)"
+        )
+    return [
+        "## Several people and one robot",
+        "",
+        f"{episodes} episodes per layout, number of people and team (random order, "
+        "collision cost 1); the people share the task list, the ATE-POMDP (D) robot keeps "
+        "one belief per person and picks a task none of them does. Means per episode with "
+        "95% intervals; tasks per person in the people's order. Rows: `people.parquet`.",
+        "",
+        *markdown_table(shown),
+        "",
+        f"![people]({figure.relative_to(out)})",
+        "",
+        "What it shows: " + ("; ".join(sentences) or "no robot team ran") + ".",
+        "",
+    ]
+
+
 def write_studies_report(out: str | Path) -> Path:
     """Write OUT/report.md (and its tables and figures) for the studies complete in OUT."""
     out = Path(out)
     sections: list[str] = []
     found = []
-    for name in (GeneralisationStudy.name, ScalingStudy.name):
+    for name in (
+        GeneralisationStudy.name,
+        ScalingStudy.name,
+        RobustnessStudy.name,
+        PeopleStudy.name,
+    ):
         path = out / f"{name}.parquet"
         if not path.is_file():
             if (out / name).is_dir():
@@ -548,6 +808,10 @@ def write_studies_report(out: str | Path) -> Path:
         found.append(name)
         if name == ScalingStudy.name:
             sections += scaling_section(out, results, ScalingStudy(**_parameters(out, name)))
+        elif name == RobustnessStudy.name:
+            sections += robustness_section(out, results)
+        elif name == PeopleStudy.name:
+            sections += people_section(out, results)
         else:
             sections += generalisation_section(out, results)
     head = [

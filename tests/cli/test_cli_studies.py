@@ -53,7 +53,18 @@ def test_random_layout_missing_folder(tmp_path: Path, capsys):
     assert code == 1 and "does not exist" in err
 
 
-STUDY = ["studies", "--random-layouts", "2", "--episodes", "1", "--jobs", "1", "--no-scaling"]
+STUDY = [
+    "studies",
+    "--random-layouts",
+    "2",
+    "--episodes",
+    "1",
+    "--jobs",
+    "1",
+    "--no-scaling",
+    "--no-robustness",
+    "--no-people-study",
+]
 
 
 def test_studies_writes_a_report_and_resumes(tmp_path: Path, capsys):
