@@ -25,7 +25,9 @@ def test_both_kinds_are_registered():
 
 
 def test_robustness_study_rows_and_report(tmp_path):
-    study = RobustnessStudy(factors=("pauses", "noisy-sensor"), values=(0.0, 0.3), episodes=4)
+    study = RobustnessStudy(
+        factors=("pauses", "noisy-sensor"), values=(0.0, 0.3), episodes=4, method="grid"
+    )
     done = run_study(study, StudyStore(tmp_path, study))
     assert done.ran == 4
     rows = read_results(tmp_path / "robustness.parquet")
