@@ -109,6 +109,10 @@ class SimulationConfig:
                 f"with several people {team.label} runs in random order only: its robot "
                 "cannot tell whose turn an arranged order's next task is"
             )
+        if self.people > 1 and team.ate and self.timing != DEFAULT_TIMING:
+            raise SimulationError(
+                f"the robot of several people acts with the {DEFAULT_TIMING} timing only"
+            )
         if self.robust and (not team.ate or team.full):
             raise SimulationError(
                 f"robust models are for the per-perspective ATE teams, not {self.team!r}"

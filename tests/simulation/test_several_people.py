@@ -76,6 +76,7 @@ def test_the_factored_robot_uses_robust_models_too():
         (SimulationConfig(team="ate-d-full", people=2), "one person only"),
         (SimulationConfig(team="ate-d", people=2, order="arranged"), "random order only"),
         (SimulationConfig(team="none", people=0), "at least 1"),
+        (SimulationConfig(team="ate-d", people=2, timing="next-step"), "timing only"),
     ],
 )
 def test_what_several_people_cannot_do_is_refused(config, message):
