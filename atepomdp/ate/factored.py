@@ -5,8 +5,10 @@ People share the task list, so no two do the same task: once one person's belief
 a single task, that task's states leave every other person's belief (renormalised),
 which may make another belief certain in turn. For two people this gives exactly the
 tasks the joint model (the product of their models, restricted to different tasks)
-holds possible for each, and the same certainties (tests/ate/test_factored_beliefs.py
-checks it against the joint filter).
+holds possible for each, and the same certainties; and the belief over the pair (task
+of one, task of the other) is exactly the product of the two beliefs over tasks with
+the pairs of one task taken out (`pair_belief`), the joint model's own
+(tests/ate/test_factored_beliefs.py checks both against the joint filter).
 """
 
 from __future__ import annotations
@@ -62,3 +64,15 @@ def exclude_certain(
                 out[j] = c / c.sum()
                 changed = True
     return out
+
+
+def pair_belief(
+    first: tuple[AteModel, np.ndarray], second: tuple[AteModel, np.ndarray]
+) -> dict[tuple[str, str], float]:
+    """The belief over (task of the first person, task of the second) that two factored
+    beliefs stand for: the product of their task masses, pairs of one task left out,
+    normalised (the people never do the same task)."""
+    a, b = first[0].task_mass(first[1]), second[0].task_mass(second[1])
+    pairs = {(x, y): a[x] * b[y] for x in a for y in b if x != y and a[x] * b[y] > 0}
+    total = sum(pairs.values())
+    return {pair: mass / total for pair, mass in pairs.items()}

@@ -9,7 +9,7 @@ import pytest
 from atepomdp import layouts
 from atepomdp.ate.beliefs import b_partial
 from atepomdp.ate.build import build_ate_model, robust_ate_model
-from atepomdp.ate.factored import exclude_certain, held_tasks
+from atepomdp.ate.factored import exclude_certain, held_tasks, pair_belief
 from atepomdp.ate.model import AteModel
 from atepomdp.behaviours import learn_behaviours, path_distribution
 from atepomdp.pomdp.belief import DiscreteUpdater
@@ -34,6 +34,15 @@ def _joint_update(joint: np.ndarray, model: AteModel, axis: int, z: str) -> np.n
     return moved / moved.sum()
 
 
+def _joint_pairs(joint: np.ndarray, maps: list[np.ndarray]) -> dict[tuple[str, str], float]:
+    """The joint filter's belief over (task of person 1, task of person 2)."""
+    out: dict[tuple[str, str], float] = {}
+    for s1, s2 in zip(*np.nonzero(joint > 0), strict=True):
+        key = (maps[0][s1], maps[1][s2])
+        out[key] = out.get(key, 0.0) + float(joint[s1, s2])
+    return out
+
+
 def _marginal_tasks(joint: np.ndarray, tasks: np.ndarray, axis: int) -> list[str]:
     mass = joint.sum(axis=1 - axis)
     return sorted({tasks[s] for s in np.flatnonzero(mass > 1e-12)})
@@ -51,7 +60,7 @@ def _models(kind: str, layout, perspectives):
 @pytest.mark.parametrize(
     ("name", "perspectives"), [("sample", ("H", "H")), ("5x5a", ("H", "A")), ("7x7", ("B", "H"))]
 )
-def test_factored_beliefs_hold_the_joint_models_tasks(kind, name, perspectives):
+def test_factored_beliefs_agree_with_the_joint_model(kind, name, perspectives):
     layout = layouts.load(name)
     behaviours = learn_behaviours(layout)
     models, paths = _models(kind, layout, perspectives)
@@ -83,6 +92,11 @@ def test_factored_beliefs_hold_the_joint_models_tasks(kind, name, perspectives):
                     beliefs[i] = updaters[i].update(beliefs[i], AteModel.WAIT, z)
                     joint = _joint_update(joint, models[i], i, z)
             shared = exclude_certain(list(zip(models, beliefs, strict=True)))
+            pairs = pair_belief((models[0], beliefs[0]), (models[1], beliefs[1]))
+            truth = _joint_pairs(joint, task_maps)
+            assert pairs.keys() == truth.keys()
+            for pair, mass in truth.items():
+                assert pairs[pair] == pytest.approx(mass, abs=1e-12)
             for i in range(2):
                 b = shared[i]
                 assert b is not None
