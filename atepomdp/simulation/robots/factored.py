@@ -90,8 +90,9 @@ class FactoredAteRobot(Robot):
             tracker = self.trackers.setdefault(sight.name, Tracker(self.body.place))
             notes.append(self._follow(tracker, sight))
         self._share()
-        for sight in view.sights:
-            self._indicate(self.trackers[sight.name], sight, view.t)
+        for i, sight in enumerate(view.sights):
+            if self._indicate(self.trackers[sight.name], sight, view.t):
+                notes[i] += f", human_{self.trackers[sight.name].inferred}"
         pending = [s.name for s in view.sights if not self.trackers[s.name].indicated]
         summary = "; ".join(f"{s.name}: {n}" for s, n in zip(view.sights, notes, strict=True))
         if pending:
@@ -189,14 +190,15 @@ class FactoredAteRobot(Robot):
             if b is not None:
                 self.trackers[name].b = b
 
-    def _indicate(self, tracker: Tracker, sight: Sight, t: int) -> None:
-        """Act on this person's policy: ``human_X`` indicates X (X leaves the list)."""
+    def _indicate(self, tracker: Tracker, sight: Sight, t: int) -> bool:
+        """Act on this person's policy: ``human_X`` indicates X (X leaves the list);
+        whether it did."""
         if tracker.indicated or tracker.b is None:
-            return
+            return False
         assert tracker.model is not None and tracker.policy is not None
         action = int(tracker.policy.action(tracker.b))
         if action == AteModel.WAIT:
-            return
+            return False
         task = tracker.model.task_of(action)
         assert task is not None
         mass = tracker.model.task_mass(tracker.b)[task]
@@ -207,3 +209,4 @@ class FactoredAteRobot(Robot):
         tracker.perspective = task
         if task in self.todo:
             self.todo.remove(task)
+        return True
