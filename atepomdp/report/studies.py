@@ -756,7 +756,9 @@ def people_section(out: Path, results: pd.DataFrame) -> list[str]:
         robots = part[part["team"].map(lambda t: teams.get(t).has_robot)]
         if robots.empty:
             continue
-        best = robots.sort_values("total_time").iloc[0]
+        ranked = robots.sort_values("total_time")
+        best = ranked.iloc[0]
+        apart = len(ranked) > 1 and best["total_time_high"] < ranked.iloc[1]["total_time_low"]
         alone = part[~part["team"].map(lambda t: teams.get(t).has_robot)]
         versus = (
             f" against {alone.iloc[0]['total_time']:.2f} for the people alone" if len(alone) else ""
@@ -764,7 +766,8 @@ def people_section(out: Path, results: pd.DataFrame) -> list[str]:
         sentences.append(
             f"on {layout} with {most} people {best['label']} is the fastest robot team "
             f"({_interval(best['total_time'], best['total_time_low'], best['total_time_high'])}"
-            f" steps{versus}, {best['collisions']:.2f} collisions an episode)"
+            f" steps{versus}, {best['collisions']:.2f} collisions an episode; its interval "
+            + ("lies below the next robot team's)" if apart else "overlaps the next one's)")
         )
     return [
         "## Several people and one robot",
