@@ -34,6 +34,9 @@ _PUBLIC: dict[str, str] = {
     "PomdpSolve": "atepomdp.solver.pomdpsolve",
     "Solution": "atepomdp.solver.pomdpsolve",
     "SolutionCache": "atepomdp.solver.cache",
+    "Stage": "atepomdp.solver.stages",
+    "StagedSolution": "atepomdp.solver.stages",
+    "solve_stages": "atepomdp.solver.stages",
     "AlphaVectors": "atepomdp.pomdp.policy",
     "AlphaVectorPolicy": "atepomdp.pomdp.policy",
     "PolicyGraph": "atepomdp.pomdp.policy",
@@ -75,6 +78,8 @@ __all__ = [
     "Solution",
     "SolutionCache",
     "SolverError",
+    "Stage",
+    "StagedSolution",
     "TabularPOMDP",
     "__version__",
     "b_full",
@@ -98,6 +103,7 @@ __all__ = [
     "read_pomdp",
     "regret",
     "sample_belief_space",
+    "solve_stages",
     "stepthrough",
     "write_alpha",
     "write_model",
@@ -131,6 +137,7 @@ if TYPE_CHECKING:
     from atepomdp.pomdp.stepthrough import history, stepthrough
     from atepomdp.solver.cache import SolutionCache
     from atepomdp.solver.pomdpsolve import PomdpSolve, Solution
+    from atepomdp.solver.stages import Stage, StagedSolution, solve_stages
 
 
 def __getattr__(name: str) -> Any:
