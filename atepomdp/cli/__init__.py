@@ -82,7 +82,16 @@ def main(argv: list[str] | None = None) -> None:
     Ctrl-C exits 130 and SIGTERM / SIGHUP 128 + the signal (143 / 129), each after every
     cleanup has run: no child process, worker or temporary folder is left behind.
     """
+    shown = warnings.showwarning
     warnings.showwarning = _show_warning
+    try:
+        _run(argv)
+    finally:  # an embedding program (or a test) gets its own warning display back
+        warnings.showwarning = shown
+
+
+def _run(argv: list[str] | None) -> None:
+    """`main` without its warning display: the command, its errors and its exit."""
     end_on_signals()
     try:
         rc = cli.main(args=argv, prog_name="atepomdp", standalone_mode=False)
