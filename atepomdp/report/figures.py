@@ -190,8 +190,7 @@ def fidelity_figure(cells: pd.DataFrame, path: Path, episodes: int) -> Path:
             grid[i, columns.index(key)] = row.z
     fig, ax = plt.subplots(figsize=(1.0 + 0.62 * len(columns), 1.6 + 0.42 * len(tables)))
     shown = np.clip(grid, -5, 5)
-    cmap = plt.get_cmap("RdBu_r").copy()
-    cmap.set_bad("#dddddd")
+    cmap = plt.get_cmap("RdBu_r").with_extremes(bad="#dddddd")
     image = ax.imshow(np.ma.masked_invalid(shown), cmap=cmap, vmin=-5, vmax=5, aspect="auto")
     for i in range(grid.shape[0]):
         for j in range(grid.shape[1]):

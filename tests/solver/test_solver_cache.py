@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from helpers import problem
 
-from atepomdp.errors import AtepomdpError, SolverTimeLimit
+from atepomdp.errors import AtepomdpError, CacheWarning, SolverTimeLimit
 from atepomdp.solver.cache import SolutionCache, default_root
 from atepomdp.solver.pomdpsolve import PomdpSolve
 
@@ -142,7 +142,8 @@ def test_broken_entry_is_a_miss_and_is_repaired(fake: Path, tmp_path: Path) -> N
     PomdpSolve(binary=fake, cache=store).solve(model())
     (entry,) = [p for p in store.folder.glob("*/*") if p.is_dir()]
     (entry / "alpha").unlink()
-    again = PomdpSolve(binary=fake, cache=store).solve(model())
+    with pytest.warns(CacheWarning, match="is damaged .*solving again and replacing it"):
+        again = PomdpSolve(binary=fake, cache=store).solve(model())
     assert runs(fake) == 2 and not again.cached
     assert (entry / "alpha").is_file()
     assert PomdpSolve(binary=fake, cache=store).solve(model()).cached
