@@ -33,8 +33,9 @@ import pandas as pd
 from atepomdp import layouts
 from atepomdp.ate.beliefs import BELIEFS
 from atepomdp.ate.planning import STRATEGIES
-from atepomdp.behaviours import Behaviours, Trajectory, learn_behaviours
+from atepomdp.behaviours import Behaviours, learn_behaviours
 from atepomdp.errors import SimulationError
+from atepomdp.gridworld import Move
 from atepomdp.layouts import Layout
 from atepomdp.simulation import teams
 from atepomdp.simulation.metrics import episode_frame
@@ -111,6 +112,238 @@ def make_team(
     return teams.make(SimulationConfig(team=team, belief=belief, **options), behaviours, policies)
 
 
+@dataclass(frozen=True)
+class Turn:
+    """What one teammate did in one step: its kind of step (think, act, warn, idle), the
+    trace's description, the move's label when it acted, the task it selected (a claim,
+    or the task its selection collided on) and whether that selection collided."""
+
+    name: str
+    kind: str
+    what: str
+    move: str | None = None
+    task: str | None = None
+    collided: bool = False
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """One step of an episode: every teammate's turn in order, and the world's events."""
+
+    t: int
+    turns: tuple[Turn, ...]
+    events: tuple[tuple[int, str, str, str], ...]
+
+    @property
+    def line(self) -> str:
+        """The step's line of ``--trace``."""
+        return f"{self.t:4d} | " + " | ".join(
+            f"{turn.name}: {turn.kind} {turn.what}".rstrip() for turn in self.turns
+        )
+
+
+class Episode:
+    """One episode, a step at a time: `step()` runs step t for every teammate (the people
+    first, in team order, then the robots) until `done`; `rows()` gives its results.
+
+    `run_episode` drives it to the end; a caller whose person is a `Participant` sets the
+    participant's action before each step, from `person_turn` and `options`.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        team: list[Teammate],
+        start: str,
+        rng: np.random.Generator,
+        collision_cost: int = 1,
+    ) -> None:
+        if collision_cost < 0:
+            raise SimulationError(f"the collision cost must be >= 0, not {collision_cost}")
+        world.collision_cost = collision_cost
+        self.world = world
+        self.team = team
+        self.start = start
+        self.collision_cost = collision_cost
+        cell = world.layout.cell_of(start)
+        bodies = {mate.name: Body(mate.name, cell, start) for mate in team}
+        for mate in team:
+            mate.begin(world, bodies[mate.name], rng)
+        self.people = [m for m in team if m.kind == "person"]
+        self.robots = [m for m in team if m.kind != "person"]
+        self.person = self.people[0]
+        self.counts: dict[str, Counter[str]] = {mate.name: Counter() for mate in team}
+        self.done_by: dict[str, list[str]] = {mate.name: [] for mate in team}
+        self.warning = {mate.name: 0 for mate in self.people}
+        self.collisions = 0
+        self.t = 0  # the last step run
+
+    @property
+    def done(self) -> bool:
+        """Whether every task is completed (the episode ended in step `t`)."""
+        return self.world.done
+
+    def person_turn(self, mate: Teammate) -> str:
+        """What a person does in the next step: ``warn`` (a warning is owed), ``act`` (it
+        holds a task), ``idle`` (nothing left to claim) or ``think`` (it selects a task)."""
+        body = mate.body
+        if self.warning[mate.name] > 0:
+            return "warn"
+        if body.busy:
+            return "act"
+        view = View(self.world.t, self.world, body, None, body.cell, body.cell, body.place, 0)
+        return "idle" if mate.idle(view) else "think"
+
+    def options(self, mate: Teammate) -> list[str]:
+        """What a person may choose in the next step: the tasks it may select when it
+        thinks (the free ones; in arranged order the next of the order), the moves when it
+        acts (``collect`` only on its task's object), nothing when it warns or idles."""
+        turn = self.person_turn(mate)
+        world = self.world
+        if turn == "think":
+            if world.arranged:
+                task = world.next_in_order()
+                return [task] if task is not None else []
+            return world.free()
+        if turn == "act":
+            body = mate.body
+            assert body.task is not None
+            moves = [m.label for m in Move if m != Move.COLLECT]
+            return (
+                [*moves, Move.COLLECT.label]
+                if body.cell == world.layout.objects[body.task]
+                else moves
+            )
+        return []
+
+    def step(self) -> StepResult:
+        """Run the next step for every teammate; SimulationError once the episode is over."""
+        if self.done:
+            raise SimulationError(f"the episode ended in step {self.t}")
+        if self.t >= MAX_STEPS:
+            raise SimulationError(f"episode did not end within {MAX_STEPS} steps")
+        world, person = self.world, self.person
+        self.t = t = self.t + 1
+        world.t = t
+        first_event = len(world.events)
+        turns: list[Turn] = []
+        previous = person.body.cell
+        before = (person.body.place, person.body.progress, person.body.busy)
+        observation: str | None = None
+        for mate in self.people:
+            turn = self._turn_of_person(mate)
+            self.counts[mate.name][turn.kind] += 1
+            if mate is person and turn.move is not None:
+                observation = turn.move
+            turns.append(turn)
+            if world.done:
+                break
+        if not world.done:
+            place, k = _person_progress(person.body, before, observation is not None)
+            for robot in self.robots:
+                view = View(t, world, robot.body, observation, person.body.cell, previous, place, k)
+                turn = self._turn_of_robot(robot, view)
+                self.counts[robot.name][turn.kind] += 1
+                if turn.collided:
+                    assert turn.task is not None
+                    world.events.append((t, robot.name, "collision", turn.task))
+                    self.collisions += 1
+                    self.warning[person.name] += self.collision_cost
+                    robot.warned(turn.task, view)
+                turns.append(turn)
+                if world.done:
+                    break
+        return StepResult(t, tuple(turns), tuple(world.events[first_event:]))
+
+    @property
+    def closing_line(self) -> str:
+        """The trace's last line: total time, collisions and resets."""
+        return (
+            f"     total time {self.t}, collisions {self.collisions}, "
+            f"resets {sum(r.resets for r in self.robots)}"
+        )
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One result row per teammate (see `metrics.EPISODE_COLUMNS`), once it is done."""
+        if not self.done:
+            raise SimulationError(f"the episode is not over (step {self.t})")
+        resets = sum(r.resets for r in self.robots)
+        uncertain = sum(r.uncertain for r in self.robots)
+        counts = self.counts
+        return [
+            {
+                "teammate": mate.name,
+                "role": mate.kind,
+                "tasks": len(self.done_by[mate.name]),
+                "thinking": counts[mate.name]["think"],
+                "acting": counts[mate.name]["act"],
+                "warning": counts[mate.name]["warn"],
+                "idle": counts[mate.name]["idle"],
+                "total_time": self.t,
+                "collisions": self.collisions,
+                "resets": resets,
+                "uncertain": uncertain,
+                "completed": ",".join(self.done_by[mate.name]),
+            }
+            for mate in self.team
+        ]
+
+    def _turn_of_person(self, mate: Teammate) -> Turn:
+        """A person's step: warn if owed, else act on its task, else think or idle."""
+        world, body = self.world, mate.body
+        turn = self.person_turn(mate)
+        if turn == "warn":
+            self.warning[mate.name] -= 1
+            return Turn(mate.name, "warn", "")
+        view = View(world.t, world, body, None, body.cell, body.cell, body.place, 0)
+        if turn == "act":
+            task = body.task
+            move = world.act(body, mate.choose_move(view))
+            return Turn(mate.name, "act", self._describe_move(body, task, move.label), move.label)
+        if turn == "idle":
+            return Turn(mate.name, "idle", "")
+        task = mate.think(view)
+        if task is None:  # a person always selects when something is free
+            return Turn(mate.name, "think", "")
+        world.claim(body, task)
+        return Turn(mate.name, "think", f"-> {task}", task=task)
+
+    def _turn_of_robot(self, robot: Teammate, view: View) -> Turn:
+        """A robot's step: act on its task, else idle or think; the selection may collide."""
+        world, body = self.world, robot.body
+        if body.busy and robot.owed_thinking > 0:
+            robot.owed_thinking -= 1  # the indicating action after a selection made at once
+            return Turn(robot.name, "think", f"indicates, then does {body.task}")
+        if body.busy:
+            task = body.task
+            move = world.act(body)
+            return Turn(robot.name, "act", self._describe_move(body, task, move.label), move.label)
+        if robot.idle(view) or not world.free():
+            # Nothing left to claim: whoever took the last task completes it and the
+            # other teammate idles (dissertation §4.1.2), so it cannot collide on it.
+            return Turn(robot.name, "idle", "")
+        robot.booked = "think"
+        task = robot.think(view)
+        note = robot.note
+        kind = robot.booked
+        if task is None:
+            return Turn(robot.name, kind, note)
+        why = world.collision(task)
+        if why is not None:
+            return Turn(
+                robot.name, kind, f"{note} -> COLLISION on {task} ({why})", None, task, True
+            )
+        world.claim(body, task)
+        return Turn(robot.name, kind, f"{note} -> {task}", task=task)
+
+    def _describe_move(self, body: Body, task: str | None, label: str) -> str:
+        """Record a completion (the body dropped its task) and describe the move for the trace."""
+        if body.task is None:
+            self.done_by[body.name].append(task or "")
+            return f"{label}: {task} done at {body.cell}"
+        return f"{label} towards {task}, at {body.cell}"
+
+
 def run_episode(
     world: World,
     team: list[Teammate],
@@ -120,154 +353,37 @@ def run_episode(
     trace: list[str] | None = None,
 ) -> list[dict[str, Any]]:
     """Simulate one episode; one result row per teammate (see `metrics.EPISODE_COLUMNS`)."""
-    if collision_cost < 0:
-        raise SimulationError(f"the collision cost must be >= 0, not {collision_cost}")
-    world.collision_cost = collision_cost
-    cell = world.layout.cell_of(start)
-    bodies = {mate.name: Body(mate.name, cell, start) for mate in team}
-    for mate in team:
-        mate.begin(world, bodies[mate.name], rng)
-    people = [m for m in team if m.kind == "person"]
-    robots = [m for m in team if m.kind != "person"]
-    person = people[0]
-    counts: dict[str, Counter[str]] = {mate.name: Counter() for mate in team}
-    done_by: dict[str, list[str]] = {mate.name: [] for mate in team}
-    warning = {mate.name: 0 for mate in people}
-    collisions = 0
-    total = 0
-    for t in range(1, MAX_STEPS + 1):
-        world.t = t
-        lines: list[str] = []
-        previous = person.body.cell
-        before = (person.body.trajectory, person.body.progress)
-        observation: str | None = None
-        for mate in people:
-            kind, what, move = _turn_of_person(world, mate, t, warning, done_by)
-            counts[mate.name][kind] += 1
-            if mate is person and move is not None:
-                observation = move
-            lines.append(f"{mate.name}: {kind} {what}".rstrip())
-            if world.done:
-                break
-        if not world.done:
-            place, k = _person_progress(person.body, before, observation is not None)
-            for robot in robots:
-                view = View(t, world, robot.body, observation, person.body.cell, previous, place, k)
-                kind, what, collided = _turn_of_robot(world, robot, view, done_by)
-                counts[robot.name][kind] += 1
-                if collided:
-                    world.events.append((t, robot.name, "collision", collided))
-                    collisions += 1
-                    warning[person.name] += collision_cost
-                    robot.warned(collided, view)
-                lines.append(f"{robot.name}: {kind} {what}".rstrip())
-                if world.done:
-                    break
+    episode = Episode(world, team, start, rng, collision_cost)
+    while not episode.done:
+        result = episode.step()
         if trace is not None:
-            trace.append(f"{t:4d} | " + " | ".join(lines))
-        if world.done:
-            total = t
-            break
-    else:
-        raise SimulationError(f"episode did not end within {MAX_STEPS} steps")
+            trace.append(result.line)
     if trace is not None:
-        trace.append(
-            f"     total time {total}, collisions {collisions}, "
-            f"resets {sum(r.resets for r in robots)}"
-        )
-    resets = sum(r.resets for r in robots)
-    uncertain = sum(r.uncertain for r in robots)
-    return [
-        {
-            "teammate": mate.name,
-            "role": mate.kind,
-            "tasks": len(done_by[mate.name]),
-            "thinking": counts[mate.name]["think"],
-            "acting": counts[mate.name]["act"],
-            "warning": counts[mate.name]["warn"],
-            "idle": counts[mate.name]["idle"],
-            "total_time": total,
-            "collisions": collisions,
-            "resets": resets,
-            "uncertain": uncertain,
-            "completed": ",".join(done_by[mate.name]),
-        }
-        for mate in team
-    ]
+        trace.append(episode.closing_line)
+    return episode.rows()
 
 
-def _turn_of_person(
-    world: World, mate: Teammate, t: int, warning: dict[str, int], done_by: dict[str, list[str]]
-) -> tuple[str, str, str | None]:
-    """A person's step: warn if owed, else act on its task, else think or idle.
-
-    Returns the kind of step, a description, and the move's label when it acted.
-    """
-    body = mate.body
-    if warning[mate.name] > 0:
-        warning[mate.name] -= 1
-        return "warn", "", None
+def _person_progress(body: Body, before: tuple[str, int, bool], acted: bool) -> tuple[str, int]:
+    """Where the person's current trajectory started and its moves done before this step
+    (``before``: the person's place, progress and whether it held a task)."""
+    place, progress, busy = before
+    if acted and busy:
+        return place, progress
     if body.busy:
-        task = body.task
-        move = world.act(body)
-        return "act", _describe_move(body, task, move.label, done_by), move.label
-    view = View(t, world, body, None, body.cell, body.cell, body.place, 0)
-    if mate.idle(view):
-        return "idle", "", None
-    task = mate.think(view)
-    if task is None:  # a person always selects when something is free
-        return "think", "", None
-    world.claim(body, task)
-    return "think", f"-> {task}", None
-
-
-def _turn_of_robot(
-    world: World, robot: Teammate, view: View, done_by: dict[str, list[str]]
-) -> tuple[str, str, str | None]:
-    """A robot's step: act on its task, else idle or think; the selection may collide."""
-    body = robot.body
-    if body.busy and robot.owed_thinking > 0:
-        robot.owed_thinking -= 1  # the indicating action after a selection made at once
-        return "think", f"indicates, then does {body.task}", None
-    if body.busy:
-        task = body.task
-        move = world.act(body)
-        return "act", _describe_move(body, task, move.label, done_by), None
-    if robot.idle(view) or not world.free():
-        # Nothing left to claim: whoever took the last task completes it and the
-        # other teammate idles (dissertation §4.1.2), so it cannot collide on it.
-        return "idle", "", None
-    robot.booked = "think"
-    task = robot.think(view)
-    note = robot.note
-    kind = robot.booked
-    if task is None:
-        return kind, note, None
-    why = world.collision(task)
-    if why is not None:
-        return kind, f"{note} -> COLLISION on {task} ({why})", task
-    world.claim(body, task)
-    return kind, f"{note} -> {task}", None
-
-
-def _describe_move(body: Body, task: str | None, label: str, done_by: dict[str, list[str]]) -> str:
-    """Record a completion (the body dropped its task) and describe the move for the trace."""
-    if body.task is None:
-        done_by[body.name].append(task or "")
-        return f"{label}: {task} done at {body.cell}"
-    return f"{label} towards {task}, at {body.cell}"
-
-
-def _person_progress(
-    body: Body, before: tuple[Trajectory | None, int], acted: bool
-) -> tuple[str, int]:
-    """Where the person's current trajectory started and its moves done before this step."""
-    trajectory, progress = before
-    if acted and trajectory is not None:
-        return trajectory.perspective, progress
-    if body.trajectory is not None:
-        return body.trajectory.perspective, body.progress
+        return body.place, body.progress
     return body.place, 0
+
+
+def episode_setup(
+    layout: Layout, behaviours: Behaviours, config: SimulationConfig, episode: int
+) -> tuple[World, str, np.random.Generator]:
+    """Episode ``episode`` of ``config``'s seed: its world (with the arranged order drawn
+    for it), the start perspective, and the generator of the teammates' choices."""
+    setup = np.random.default_rng([config.seed, episode, 0])
+    start = layout.start_names[int(setup.integers(len(layout.start_names)))]
+    arranged = [str(x) for x in setup.permutation(layout.tasks)]
+    world = World(layout, behaviours, arranged, arranged=config.order == "arranged")
+    return world, start, np.random.default_rng([config.seed, episode, 1])
 
 
 def simulate(
@@ -306,14 +422,10 @@ def simulate(
     mates = teams.make(replace(config, belief=belief), behaviours, policies)
     rows = []
     for episode in range(config.episodes):
-        setup = np.random.default_rng([config.seed, episode, 0])
-        start = layout.start_names[int(setup.integers(len(layout.start_names)))]
-        arranged = [str(x) for x in setup.permutation(layout.tasks)]
-        world = World(layout, behaviours, arranged, arranged=config.order == "arranged")
-        play = np.random.default_rng([config.seed, episode, 1])
+        world, start, play = episode_setup(layout, behaviours, config, episode)
         lines = trace if (trace is not None and episode == 0) else None
         for row in run_episode(world, mates, start, play, config.collision_cost, lines):
-            row.update(episode=episode, start=start, order_of_tasks=",".join(arranged))
+            row.update(episode=episode, start=start, order_of_tasks=",".join(world.order))
             rows.append(row)
         if after_episode is not None:
             after_episode(episode, world, mates)

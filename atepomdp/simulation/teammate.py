@@ -5,8 +5,9 @@ step, or None when it has not chosen yet (an ATE robot's ``wait``, a Distance ro
 has not seen the person commit). ``idle(view)`` says it has nothing left to choose from.
 ``warned(task, view)`` tells a robot its selection collided. The *acting* component is the
 same for everyone and lives in the loop (`World.act`): one move of the chosen task's
-trajectory per step. A new robot is a new class (`atepomdp.simulation.robots`) and a
-line in the team registry (`atepomdp.simulation.teams`), not a new branch in the loop.
+trajectory per step, or the move ``choose_move(view)`` returns (a participant's own). A
+new robot is a new class (`atepomdp.simulation.robots`) and a line in the team registry
+(`atepomdp.simulation.teams`), not a new branch in the loop.
 
 Each think leaves a one-line ``note`` (what it saw, believed, chose) for ``--trace``, and
 may say how the step is booked (``booked``): ``think`` (thinking time, the default),
@@ -23,7 +24,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from atepomdp.gridworld import manhattan
+from atepomdp.gridworld import Move, manhattan
 from atepomdp.simulation.world import Body, View, World
 
 
@@ -57,6 +58,11 @@ class Teammate(ABC):
     @abstractmethod
     def think(self, view: View) -> str | None:
         """One thinking step: the selected task, or None (not chosen yet)."""
+
+    def choose_move(self, view: View) -> Move | None:
+        """The move it makes while it holds a task: None walks its task's trajectory (every
+        simulated teammate); a participant chooses its own."""
+        return None
 
     def warned(self, task: str, view: View) -> None:  # noqa: B027 - optional hook
         """Its selection of ``task`` collided; the person warns, it re-thinks next."""

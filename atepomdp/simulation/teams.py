@@ -124,7 +124,10 @@ def teams(where: Callable[[Team], bool] = lambda team: True) -> list[Team]:
 
 
 def make(
-    config: SimulationConfig, behaviours: Behaviours, policies: Banks | None = None
+    config: SimulationConfig,
+    behaviours: Behaviours,
+    policies: Banks | None = None,
+    observed: Callable[[str], Teammate] = Person,
 ) -> list[Teammate]:
     """The teammates of ``config.team``, the observed person first.
 
@@ -134,13 +137,16 @@ def make(
         behaviours: the layout's trajectories.
         policies: the banks the ATE robots think with, by `Team.bank_name` (default: a
             bank solving with ``config.method`` through the solution cache).
+        observed: makes the observed person from its name (default a simulated
+            `Person`; a `Participant` for a real one).
 
     Returns:
         The people, then the robot if the team has one.
     """
     config.check()
     team = get(config.team)
-    mates: list[Teammate] = [Person(name) for name in team.people]
+    mates: list[Teammate] = [observed(team.people[0])]
+    mates += [Person(name) for name in team.people[1:]]
     if team.robot is not None:
         mates.append(team.robot(Setup(team, config, behaviours, policies)))
     return mates

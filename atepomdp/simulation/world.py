@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from atepomdp.behaviours import Behaviours, Trajectory
-from atepomdp.gridworld import Cell, Move
+from atepomdp.errors import SimulationError
+from atepomdp.gridworld import Cell, Move, step
 from atepomdp.layouts import Layout
 
 #: the episode's task order: any, or the arranged order the teammates must keep
@@ -103,16 +104,28 @@ class World:
         body.trajectory = self.behaviours.of(body.place, task)
         body.progress = 0
 
-    def act(self, body: Body) -> Move:
-        """One move of ``body``'s trajectory; `collect` completes the task."""
+    def act(self, body: Body, move: Move | None = None) -> Move:
+        """One move of ``body``'s trajectory, or the ``move`` it chose itself (a
+        participant walks its own way); `collect` completes the task."""
         assert body.trajectory is not None and body.task is not None
         trajectory = body.trajectory
-        move = trajectory.moves[body.progress]
-        body.progress += 1
-        if body.progress < len(trajectory):
-            body.cell = trajectory.cells[body.progress]
+        if move is None:
+            move = trajectory.moves[body.progress]
+            body.progress += 1
+            if body.progress < len(trajectory):
+                body.cell = trajectory.cells[body.progress]
+            if move == Move.COLLECT:
+                body.cell = trajectory.end
+        else:
+            target = self.layout.objects[body.task]
+            if move == Move.COLLECT and body.cell != target:
+                raise SimulationError(
+                    f"{body.name} cannot collect {body.task} at {body.cell}: it is at {target}"
+                )
+            body.progress += 1
+            if move != Move.COLLECT:
+                body.cell = step(body.cell, move, self.layout.n_rows, self.layout.n_cols)
         if move == Move.COLLECT:
-            body.cell = trajectory.end
             self.completed[body.task] = body.name
             del self.claims[body.task]
             self.events.append((self.t, body.name, "complete", body.task))

@@ -116,6 +116,7 @@ class BeliefRobot(Robot):
         self.phases = 0  # thinking phases ended by a task action so far
         self.loaded = False  # `next-step-model-step`: the next model is loaded
         self.seen_now = False  # the last task action came after this step's observation
+        self.indicated_on: tuple[int, dict[str, float]] | None = None  # (t, belief) of the last
 
     def warned(self, task: str, view: View) -> None:
         """Pick again (without inference) in the warning step."""
@@ -212,6 +213,7 @@ class BeliefRobot(Robot):
         assert task is not None
         name = self.model.pomdp.actions[action]
         mass = self._mass()
+        self.indicated_on = (view.t, mass)
         person = task if self.variant == "D" else self._most_likely()
         self.indications.append((view.t, task, person, mass[person], self.seen))
         if not self._certain(action):
@@ -268,6 +270,15 @@ class BeliefRobot(Robot):
         if observation not in pomdp.observations:
             raise ImpossibleObservation("wait", observation, self.b)
         return DiscreteUpdater(pomdp).update(self.b, AteModel.WAIT, observation)
+
+    def task_belief(self) -> dict[str, float] | None:
+        """Its belief over the tasks now (each task's share), or, in the step it
+        indicated, the belief it indicated on; None while it holds no belief."""
+        if self.model is not None and self.b is not None:
+            return self._mass()
+        if self.indicated_on is not None and self.indicated_on[0] == self.world.t:
+            return dict(self.indicated_on[1])
+        return None
 
     def _mass(self) -> dict[str, float]:
         """The belief held by each task's trajectories (from every perspective)."""
