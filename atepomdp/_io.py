@@ -79,6 +79,23 @@ def write_parquet(path: str | os.PathLike[str], table: pa.Table) -> Path:
     return _write(path, lambda handle: pq.write_table(table, handle))
 
 
+def append_line(path: str | os.PathLike[str], line: str) -> Path:
+    """Add ``line`` and a line end to the text file ``path`` (made if missing) atomically:
+    the file is rewritten whole through a temporary, so a reader or a crash sees every
+    earlier line and the new one whole, or the file as it was. An existing file must end
+    with a line end (an `OutputError` otherwise: it is not a file of whole lines)."""
+    if "\n" in line:
+        raise ValueError("append_line adds one line: the text holds a line end")
+    target = Path(path)
+    try:
+        before = target.read_bytes() if target.exists() else b""
+    except OSError as exc:
+        raise OutputError(target, exc.strerror or str(exc), exc.errno) from None
+    if before and not before.endswith(b"\n"):
+        raise OutputError(target, "its last line is not whole, so no line is added to it")
+    return write_bytes(target, before + line.encode("utf-8") + b"\n")
+
+
 def copy_file(source: str | os.PathLike[str], target: str | os.PathLike[str]) -> Path:
     """Copy ``source`` to ``target`` atomically (the target's folder is created)."""
     Path(target).parent.mkdir(parents=True, exist_ok=True)

@@ -143,6 +143,18 @@ class SimulationError(AtepomdpError):
     """A simulation that cannot run as asked (unknown team, S with arranged order, ...)."""
 
 
+class PlayError(AtepomdpError):
+    """A play session that cannot run or go on as asked (a busy port, a move not allowed)."""
+
+
+class RecordError(LocatedError):
+    """A line of a play recording that is not a whole episode record (FILE:LINE)."""
+
+
+class ObservedBehavioursError(LocatedError):
+    """A behaviours file of observed paths that does not hold what `learn` writes."""
+
+
 class ExperimentError(AtepomdpError):
     """An experiment that could not run, or whose result is not what the report needs."""
 

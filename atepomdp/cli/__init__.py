@@ -32,6 +32,9 @@ SUBCOMMANDS: dict[str, str] = {
     "evaluate": "evaluate",
     "plot": "plot",
     "convert": "convert",
+    "play": "play",
+    "replay": "replay",
+    "learn": "learn",
 }
 
 
