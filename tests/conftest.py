@@ -2,7 +2,9 @@
 
 Tests marked `reference` compare with the original pomdp-solve's outputs; without a
 reference folder they are deselected, and one line at the end of the run says how to
-enable them (see helpers.py for where the folder is looked for).
+enable them (see helpers.py for where the folder is looked for). Tests marked `browser`
+drive the play page in a headless Chromium; without Debian's chromium and
+chromium-driver (or selenium) they are deselected the same way, with one line.
 
 No test reads or writes the user's solver cache: the whole run has a cache folder of its
 own (for what module and session fixtures solve), and each test another, empty one
@@ -35,6 +37,18 @@ from atepomdp.formats.pomdp_write import write_pomdp
 from atepomdp.layouts.parser import Layout
 
 _LEFT_OUT = pytest.StashKey[int]()
+_NO_BROWSER = pytest.StashKey[int]()
+
+
+def browser_missing() -> str | None:
+    """Why the `browser` tests cannot run here (None when they can)."""
+    import importlib.util
+    import shutil
+
+    missing = [name for name in ("chromium", "chromedriver") if shutil.which(name) is None]
+    if importlib.util.find_spec("selenium") is None:
+        missing.append("the selenium package")
+    return ", ".join(missing) or None
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -44,7 +58,14 @@ def pytest_configure(config: pytest.Config) -> None:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Without a reference folder, leave out the tests marked `reference`."""
+    """Without a reference folder, leave out the tests marked `reference`; without a
+    browser, those marked `browser`."""
+    if browser_missing() is not None:
+        browser = [item for item in items if item.get_closest_marker("browser") is not None]
+        config.stash[_NO_BROWSER] = len(browser)
+        if browser:
+            config.hook.pytest_deselected(items=browser)
+            items[:] = [item for item in items if item.get_closest_marker("browser") is None]
     if REFERENCE is not None:
         return
     kept = [item for item in items if item.get_closest_marker("reference") is None]
@@ -56,7 +77,15 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus: int, config: pytest.Config) -> None:
-    """One line on the reference suite: where it ran from, or why it did not run."""
+    """One line on the reference suite: where it ran from, or why it did not run; one on
+    the browser tests when they could not run."""
+    missing = browser_missing()
+    if missing is not None:
+        left = config.stash.get(_NO_BROWSER, 0)
+        terminalreporter.write_line(
+            f"browser tests skipped ({left} test{'' if left == 1 else 's'}): no {missing}; "
+            "apt-get install chromium chromium-driver (and pip install selenium) to run them"
+        )
     if REFERENCE is not None:
         terminalreporter.write_line(f"reference suite: on, comparing with {REFERENCE}")
         return

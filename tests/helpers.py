@@ -236,6 +236,103 @@ def load_script(name: str) -> ModuleType:
     return module
 
 
+def person_actions(trace: Sequence[str]) -> list[str]:
+    """The actions a participant takes to do what the simulated person of a ``--trace``
+    did: the task it selected (``-> A``), the move it made, or ``warn`` / ``idle``."""
+    actions = []
+    for line in trace:
+        if "|" not in line:
+            continue  # the closing line
+        person = line.split("|")[1].split(":", 1)[1].split()
+        kind = person[0]
+        if kind == "think":
+            actions.append(person[2])
+        elif kind == "act":
+            actions.append(person[1].rstrip(":"))
+        else:
+            actions.append(kind)
+    return actions
+
+
+def finish(session: object) -> None:
+    """Play a `PlaySession`'s episode to its end: the first task offered, then straight
+    to its object (the vertical leg first), collect; warn and idle when the loop says."""
+    episode = session.episode  # type: ignore[attr-defined]
+    person = session.participant  # type: ignore[attr-defined]
+    while not episode.done:
+        options = session.options()  # type: ignore[attr-defined]
+        turn = session.turn()  # type: ignore[attr-defined]
+        if turn != "act":
+            session.act(options[0])  # type: ignore[attr-defined]
+            continue
+        (row, col), (goal_row, goal_col) = (
+            person.body.cell,
+            episode.world.layout.objects[person.body.task],
+        )
+        if row != goal_row:
+            move = "down" if goal_row > row else "up"
+        elif col != goal_col:
+            move = "right" if goal_col > col else "left"
+        else:
+            move = "collect"
+        session.act(move)  # type: ignore[attr-defined]
+
+
+class PlayServerProcess:
+    """`atepomdp play ARGS --port 0` in a process of its own, its address read from the
+    line it prints; `post`/`get` talk to it; `kill` sends a signal; stopped on exit."""
+
+    def __init__(self, args: Sequence[str], env: dict[str, str] | None = None) -> None:
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "atepomdp", "play", *args, "--port", "0"],
+            env={**os.environ, **(env or {})},
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        assert self.process.stdout is not None
+        line = self.process.stdout.readline()
+        if "http://" not in line:
+            self.process.kill()
+            _, err = self.process.communicate(timeout=30)
+            raise AssertionError(f"the play server did not start: {line!r} {err!r}")
+        self.url = line[line.index("http://") :].split()[0]
+
+    def request(self, path: str, body: dict[str, object] | None = None) -> dict[str, object]:
+        """GET (no body) or POST ``path``; the JSON answer (an error's too)."""
+        import json
+        import urllib.error
+        import urllib.request
+
+        data = None if body is None else json.dumps(body).encode()
+        request = urllib.request.Request(
+            self.url.rstrip("/") + path, data=data, headers={"Content-Type": "application/json"}
+        )
+        try:
+            with urllib.request.urlopen(request, timeout=120) as answer:
+                return json.loads(answer.read())  # type: ignore[no-any-return]
+        except urllib.error.HTTPError as error:
+            return {"status": error.code, **json.loads(error.read())}
+
+    def act(self, action: str) -> dict[str, object]:
+        """One step with ``action`` at the step the server is at."""
+        state = self.request("/state")
+        return self.request("/act", {"action": action, "t": state["t"]})
+
+    def kill(self, signum: int) -> None:
+        """Send ``signum`` and wait for the process to end."""
+        self.process.send_signal(signum)
+        self.process.wait(timeout=60)
+
+    def __enter__(self) -> PlayServerProcess:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+        self.process.communicate(timeout=60)
+
+
 # --------------------------------------------------------------------------- values by numpy
 
 SEED = 20261212

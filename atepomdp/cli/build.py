@@ -5,6 +5,8 @@ For S the model of each perspective holds every task from there (the online phas
 builds the models of fewer remaining tasks on demand). `--full` writes instead the one
 model holding every perspective's trajectories (`LAYOUT-V-full.POMDP`);
 `--location-observations` makes the observations (move, cell) pairs (files end `-loc`).
+`--behaviours FILE` (from `atepomdp learn`) builds them of the paths people took: the most
+frequent path per (perspective, task), the Q-learned one where nobody walked the pair.
 """
 
 from __future__ import annotations
@@ -53,6 +55,14 @@ from atepomdp.layouts import Layout
     is_flag=True,
     help="Observe (move, cell the person then stands in) instead of the move alone.",
 )
+@click.option(
+    "--behaviours",
+    "behaviours_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="A behaviours file of observed paths (atepomdp learn): the most frequent path "
+    "per (perspective, task) instead of the Q-learned one.",
+)
 @click.pass_context
 def command(
     ctx: click.Context,
@@ -62,6 +72,7 @@ def command(
     seed: int,
     full: bool,
     location_observations: bool,
+    behaviours_path: Path | None,
 ) -> None:
     """Build the ATE-POMDP of every perspective of LAYOUT (a shipped name or a file)."""
     from atepomdp import _io
@@ -71,6 +82,18 @@ def command(
 
     quiet = (ctx.obj or {}).get("verbosity", 0) < 0
     behaviours = learn_behaviours(layout, QLearningConfig(seed=seed))
+    q_learned: list[tuple[str, str]] = []
+    if behaviours_path is not None:
+        from atepomdp.play.observed import most_frequent_behaviours, read_observed
+
+        observed = read_observed(behaviours_path)
+        behaviours, q_learned = most_frequent_behaviours(observed, behaviours)
+        if not quiet:
+            click.echo(
+                f"{behaviours_path}: the most frequent observed path for "
+                f"{len(behaviours) - len(q_learned)} of {len(behaviours)} (perspective, task) "
+                f"pairs; Q-learned for {len(q_learned)}"
+            )
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -113,6 +136,8 @@ def command(
         "seed": seed,
         "full": full,
         "location_observations": location_observations,
+        "behaviours": str(behaviours_path) if behaviours_path is not None else "q-learning",
+        "q_learned_pairs": [list(pair) for pair in q_learned] if behaviours_path else None,
         "models": models,
     }
     _io.write_text(out_dir / "manifest.json", json.dumps(manifest, indent=2) + "\n")
