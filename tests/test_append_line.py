@@ -39,5 +39,5 @@ def test_one_line_only(tmp_path):
 
 def test_a_missing_folder_is_an_output_error_naming_the_file(tmp_path):
     path = tmp_path / "missing" / "lines.txt"
-    with pytest.raises(OutputError, match="lines.txt"):
+    with pytest.raises(OutputError, match=r"lines\.txt"):
         _io.append_line(path, "one")

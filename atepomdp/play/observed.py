@@ -185,11 +185,12 @@ def read_observed(path: str | os.PathLike[str]) -> ObservedBehaviours:
                 if count < 1:
                     raise bad(f"{pair[0]} -> {pair[1]}: a path's count must be at least 1")
                 counted[moves] += count
+            for moves in counted:
+                try:
+                    walk(layout, *pair, moves)
+                except ObservedBehavioursError as exc:
+                    raise bad(exc.message) from None
             counts[pair] = counted
-            try:
-                trajectory_of(layout, *pair, ObservedBehaviours(layout, counts, [], 0))
-            except ObservedBehavioursError as exc:
-                raise bad(exc.message) from None
         return ObservedBehaviours(
             layout, counts, [str(r) for r in data["recordings"]], int(data["episodes"])
         )
@@ -200,9 +201,15 @@ def read_observed(path: str | os.PathLike[str]) -> ObservedBehaviours:
 def trajectory_of(
     layout: Layout, perspective: str, task: str, observed: ObservedBehaviours
 ) -> Trajectory:
-    """The most frequent path of a pair as a `Trajectory`; `ObservedBehavioursError` for a
-    path that does not end with ``collect`` on the task's object."""
-    moves = tuple(Move.parse(m) for m in observed.most_frequent(perspective, task))
+    """The most frequent path of a pair as a `Trajectory`."""
+    return walk(layout, perspective, task, observed.most_frequent(perspective, task))
+
+
+def walk(layout: Layout, perspective: str, task: str, labels: Moves) -> Trajectory:
+    """A path's moves walked from the perspective as a `Trajectory`;
+    `ObservedBehavioursError` for one that does not end with ``collect`` on the task's
+    object (and collect nowhere before)."""
+    moves = tuple(Move.parse(m) for m in labels)
     cells: list[Cell] = []
     cell = layout.cell_of(perspective)
     for move in moves:
@@ -211,8 +218,8 @@ def trajectory_of(
     ends_well = moves and moves[-1] == Move.COLLECT and Move.COLLECT not in moves[:-1]
     if not ends_well or cells[-1] != layout.objects[task]:
         raise ObservedBehavioursError(
-            f"the path {perspective} -> {task} ({' '.join(m.label for m in moves)}) does not "
-            f"end with collect on {task}"
+            f"the path {perspective} -> {task} ({' '.join(labels)}) does not end with "
+            f"collect on {task}"
         )
     return Trajectory(perspective, task, moves, tuple(cells))
 
