@@ -35,7 +35,8 @@ def command(path: Path, only: int | None, steps: bool) -> None:
     if only is not None:
         records = [r for r in records if r["episode"] == only]
     if not records:
-        raise AtepomdpError(f"{path}: no episode {'' if only is None else only} recorded".strip())
+        which = "no episode" if only is None else f"no episode {only}"
+        raise AtepomdpError(f"{path}: {which} recorded")
     failed = []
     for record in records:
         result = replay(record)
