@@ -30,6 +30,7 @@ LAYERS = (
     "interop",
     "ate",
     "simulation",
+    "play",
     "experiment",
     "report",
     "cli",
