@@ -254,28 +254,48 @@ def person_actions(trace: Sequence[str]) -> list[str]:
     return actions
 
 
+def toward(cell: tuple[int, int], goal: tuple[int, int]) -> str:
+    """The participants' way in the play tests: the vertical leg first, then the
+    horizontal, then ``collect`` on the goal."""
+    (row, col), (goal_row, goal_col) = cell, goal
+    if row != goal_row:
+        return "down" if goal_row > row else "up"
+    if col != goal_col:
+        return "right" if goal_col > col else "left"
+    return "collect"
+
+
 def finish(session: object) -> None:
-    """Play a `PlaySession`'s episode to its end: the first task offered, then straight
-    to its object (the vertical leg first), collect; warn and idle when the loop says."""
+    """Play a `PlaySession`'s episode to its end: the first task offered, then `toward`
+    its object; warn and idle when the loop says."""
     episode = session.episode  # type: ignore[attr-defined]
-    person = session.participant  # type: ignore[attr-defined]
+    body = session.participant.body  # type: ignore[attr-defined]
     while not episode.done:
-        options = session.options()  # type: ignore[attr-defined]
-        turn = session.turn()  # type: ignore[attr-defined]
-        if turn != "act":
-            session.act(options[0])  # type: ignore[attr-defined]
-            continue
-        (row, col), (goal_row, goal_col) = (
-            person.body.cell,
-            episode.world.layout.objects[person.body.task],
-        )
-        if row != goal_row:
-            move = "down" if goal_row > row else "up"
-        elif col != goal_col:
-            move = "right" if goal_col > col else "left"
+        if session.turn() != "act":  # type: ignore[attr-defined]
+            session.act(session.options()[0])  # type: ignore[attr-defined]
         else:
-            move = "collect"
-        session.act(move)  # type: ignore[attr-defined]
+            session.act(toward(body.cell, episode.world.layout.objects[body.task]))  # type: ignore[attr-defined]
+
+
+def record_session(sample: object, path: Path, episodes: int, **config: object) -> object:
+    """A `PlaySession` of ``config`` on Sample played to its end with `finish`, each
+    episode recorded in ``path``."""
+    from atepomdp.play.record import append_record
+    from atepomdp.play.session import PlaySession
+    from atepomdp.simulation.loop import SimulationConfig
+
+    layout, behaviours = sample  # type: ignore[misc]
+    session = PlaySession(
+        layout,
+        SimulationConfig(episodes=episodes, **config),  # type: ignore[arg-type]
+        behaviours,
+        on_record=lambda record: append_record(path, record),
+    )
+    for episode in range(episodes):
+        finish(session)
+        if episode < episodes - 1:
+            session.next_episode()
+    return session
 
 
 class PlayServerProcess:

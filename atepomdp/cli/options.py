@@ -8,12 +8,15 @@ from typing import TYPE_CHECKING
 
 import click
 
+from atepomdp.ate.beliefs import BELIEFS
 from atepomdp.ate.planning import AUTO_MAX_STATES, STRATEGIES
 from atepomdp.layouts.parser import Layout
+from atepomdp.simulation.world import ORDERS
 
 if TYPE_CHECKING:
     from atepomdp.pomdp.model import TabularPOMDP
     from atepomdp.pomdp.policy import AlphaVectorPolicy, PolicyGraph
+    from atepomdp.simulation.loop import SimulationConfig
 
 
 def _load_layout(ctx: click.Context, param: click.Parameter, value: str) -> Layout:
@@ -49,6 +52,83 @@ pomdp_solve_option = click.option(
     help="The pomdp-solve binary (default: $ATEPOMDP_POMDP_SOLVE, else vendored).",
 )
 """Another pomdp-solve binary; the command receives it as ``binary``."""
+
+
+belief_option = click.option(
+    "--belief",
+    type=click.Choice(BELIEFS),
+    default=None,
+    help="ATE teams: initial belief b_partial or b_full (default partial).",
+)
+"""The ATE robot's initial belief."""
+
+order_option = click.option(
+    "--order",
+    type=click.Choice(ORDERS),
+    default="random",
+    show_default=True,
+    help="Tasks in any order, or in an arranged order per episode.",
+)
+"""The episodes' task order."""
+
+seed_option = click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+"""The simulation's seed (episode e's start, order and choices)."""
+
+collision_cost_option = click.option(
+    "--collision-cost",
+    type=click.IntRange(min=0),
+    default=1,
+    show_default=True,
+    help="Steps the person spends warning after a collision.",
+)
+"""How many steps a collision costs the person."""
+
+threshold_option = click.option(
+    "--threshold",
+    type=click.IntRange(min=0),
+    default=3,
+    show_default=True,
+    help="Distance team: how close the person must be to an object.",
+)
+"""The Distance robot's threshold."""
+
+
+def simulation_config(
+    team: str,
+    belief: str | None,
+    order: str,
+    location_observations: bool = False,
+    **fields: object,
+) -> SimulationConfig:
+    """The configuration the options give; a usage error for an option the team does not
+    take (--belief or --location-observations without a model, S in arranged order)."""
+    from atepomdp.errors import SimulationError
+    from atepomdp.simulation import SimulationConfig, teams
+
+    chosen = teams.get(team)
+    if belief is not None and not chosen.ate:
+        raise click.UsageError(f"--belief applies to the ATE teams only, not to {team!r}")
+    if location_observations and not chosen.ate:
+        raise click.UsageError(
+            f"--location-observations applies to the ATE teams only, not to {team!r}"
+        )
+    if order not in chosen.orders:
+        raise click.UsageError(
+            f"--team {team} runs with --order random only: {chosen.label} selects tasks by "
+            "its own preference and cannot uphold an arranged order (dissertation §4.1.2)"
+        )
+    config = SimulationConfig(
+        team=team,
+        belief=belief,
+        order=order,
+        location_observations=location_observations,
+        **fields,  # type: ignore[arg-type]
+    )
+    try:
+        config.check()
+    except SimulationError as exc:
+        raise click.UsageError(str(exc)) from None
+    return config
 
 
 #: the most episodes a command simulates per configuration: a million episodes of the

@@ -14,11 +14,19 @@ from typing import Any
 
 import click
 
-from atepomdp.ate.beliefs import BELIEFS
-from atepomdp.cli.options import MAX_EPISODES, ate_method_option, layout_argument
+from atepomdp.cli.options import (
+    MAX_EPISODES,
+    ate_method_option,
+    belief_option,
+    collision_cost_option,
+    layout_argument,
+    order_option,
+    seed_option,
+    simulation_config,
+    threshold_option,
+)
 from atepomdp.layouts import Layout
 from atepomdp.play.session import playable_teams
-from atepomdp.simulation.world import ORDERS
 
 
 @click.command("play")
@@ -30,37 +38,14 @@ from atepomdp.simulation.world import ORDERS
     show_default=True,
     help="The robot beside the person.",
 )
-@click.option(
-    "--belief",
-    type=click.Choice(BELIEFS),
-    default=None,
-    help="ATE teams: the robot's initial belief b_partial or b_full (default partial).",
-)
-@click.option(
-    "--order",
-    type=click.Choice(ORDERS),
-    default="random",
-    show_default=True,
-    help="Tasks in any order, or in an order arranged per episode.",
-)
+@belief_option
+@order_option
 @click.option(
     "--episodes", type=click.IntRange(min=1, max=MAX_EPISODES), default=5, show_default=True
 )
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
-@click.option(
-    "--collision-cost",
-    type=click.IntRange(min=0),
-    default=1,
-    show_default=True,
-    help="Steps the person spends warning after a collision.",
-)
-@click.option(
-    "--threshold",
-    type=click.IntRange(min=0),
-    default=3,
-    show_default=True,
-    help="Distance team: how close the person must be to an object.",
-)
+@seed_option
+@collision_cost_option
+@threshold_option
 @ate_method_option
 @click.option(
     "--host",
@@ -103,20 +88,18 @@ def command(
     from atepomdp.play.record import append_record, check_record_file
     from atepomdp.play.server import PlayServer
     from atepomdp.play.session import PlaySession
-    from atepomdp.simulation.loop import SimulationConfig
 
     quiet = (ctx.obj or {}).get("verbosity", 0) < 0
-    config = SimulationConfig(
-        team=team,
-        belief=belief,
-        order=order,
+    config = simulation_config(
+        team,
+        belief,
+        order,
         episodes=episodes,
         seed=seed,
         collision_cost=collision_cost,
         threshold=threshold,
         method=method,
     )
-    config.check()
     if record_path is not None:
         check_record_file(record_path)
 

@@ -17,18 +17,21 @@ from pathlib import Path
 import click
 
 from atepomdp import _io
-from atepomdp.ate.beliefs import BELIEFS
 from atepomdp.cli.options import (
     MAX_EPISODES,
     ate_method_option,
+    belief_option,
+    collision_cost_option,
     layout_argument,
+    order_option,
     pomdp_solve_option,
+    seed_option,
+    simulation_config,
+    threshold_option,
 )
-from atepomdp.errors import SimulationError
 from atepomdp.layouts import Layout
-from atepomdp.simulation import SimulationConfig, format_summary, simulate, summary, teams
+from atepomdp.simulation import format_summary, simulate, summary, teams
 from atepomdp.simulation.robots.ate import DEFAULT_TIMING, TIMINGS
-from atepomdp.simulation.world import ORDERS
 
 
 @click.command("simulate")
@@ -40,37 +43,14 @@ from atepomdp.simulation.world import ORDERS
     show_default=True,
     help="Who works with the person.",
 )
-@click.option(
-    "--belief",
-    type=click.Choice(BELIEFS),
-    default=None,
-    help="ATE teams: initial belief b_partial or b_full (default partial).",
-)
-@click.option(
-    "--order",
-    type=click.Choice(ORDERS),
-    default="random",
-    show_default=True,
-    help="Tasks in any order, or in an arranged order per episode.",
-)
+@belief_option
+@order_option
 @click.option(
     "--episodes", type=click.IntRange(min=1, max=MAX_EPISODES), default=20, show_default=True
 )
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
-@click.option(
-    "--collision-cost",
-    type=click.IntRange(min=0),
-    default=1,
-    show_default=True,
-    help="Steps the person spends warning after a collision.",
-)
-@click.option(
-    "--threshold",
-    type=click.IntRange(min=0),
-    default=3,
-    show_default=True,
-    help="Distance team: how close the person must be to an object.",
-)
+@seed_option
+@collision_cost_option
+@threshold_option
 @click.option(
     "--csv",
     "csv_path",
@@ -111,34 +91,19 @@ def command(
 ) -> None:
     """Simulate a team on LAYOUT (a shipped name or a layout file) and summarise it."""
     chosen = teams.get(team)
-    if belief is not None and not chosen.ate:
-        raise click.UsageError(f"--belief applies to the ATE teams only, not to {team!r}")
-    if location_observations and not chosen.ate:
-        raise click.UsageError(
-            f"--location-observations applies to the ATE teams only, not to {team!r}"
-        )
-    if order not in chosen.orders:
-        raise click.UsageError(
-            f"--team {team} runs with --order random only: {chosen.label} selects tasks by "
-            "its own preference and cannot uphold an arranged order (dissertation §4.1.2)"
-        )
-    config = SimulationConfig(
-        team=team,
-        belief=belief,
-        order=order,
+    config = simulation_config(
+        team,
+        belief,
+        order,
+        location_observations,
         episodes=episodes,
         seed=seed,
         collision_cost=collision_cost,
         threshold=threshold,
         method=method,
         binary=binary,
-        location_observations=location_observations,
         timing=timing,
     )
-    try:
-        config.check()
-    except SimulationError as exc:
-        raise click.UsageError(str(exc)) from None
     from atepomdp.behaviours import learn_behaviours
 
     lines: list[str] | None = [] if trace else None

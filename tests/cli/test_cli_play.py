@@ -57,7 +57,8 @@ def test_a_busy_port_is_one_message(tmp_path):
         (["kitchen"], "'kitchen' is neither a layout file nor a shipped layout"),
         (["sample", "--team", "robot-x"], "'robot-x' is not one of"),
         (["sample", "--team", "none"], "'none' is not one of"),
-        (["sample", "--team", "ate-s", "--order", "arranged"], "random order only"),
+        (["sample", "--team", "ate-s", "--order", "arranged"], "runs with --order random only"),
+        (["sample", "--team", "distance", "--belief", "full"], "--belief applies to the ATE"),
     ],
 )
 def test_an_unknown_layout_or_team_is_one_message(args, message):

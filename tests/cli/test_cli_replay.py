@@ -5,22 +5,11 @@ from __future__ import annotations
 
 import json
 
-from helpers import finish, run_cli
-
-from atepomdp.play.record import append_record
-from atepomdp.play.session import PlaySession
-from atepomdp.simulation.loop import SimulationConfig
+from helpers import record_session, run_cli
 
 
 def _record(sample, path, episodes=2):
-    layout, behaviours = sample
-    config = SimulationConfig(team="random", order="arranged", episodes=episodes, seed=5)
-    session = PlaySession(layout, config, behaviours, on_record=lambda r: append_record(path, r))
-    for episode in range(episodes):
-        finish(session)
-        if episode < episodes - 1:
-            session.next_episode()
-    return session
+    return record_session(sample, path, episodes, team="random", order="arranged", seed=5)
 
 
 def test_replay_prints_each_episode_and_its_results_as_recorded(sample, tmp_path):

@@ -9,29 +9,19 @@ import threading
 import time
 
 import pytest
-from helpers import PlayServerProcess, finish
+from helpers import PlayServerProcess, record_session, toward
 
 from atepomdp.errors import OutputError, RecordError
 from atepomdp.play.record import (
-    append_record,
     check_record_file,
     read_records,
     replay,
 )
-from atepomdp.play.session import PlaySession
-from atepomdp.simulation.loop import SimulationConfig
 
 
 def _played(sample, path, episodes=2, team="distance", **options):
     """A session of ``episodes`` played to the end, recorded in ``path``."""
-    layout, behaviours = sample
-    config = SimulationConfig(team=team, episodes=episodes, **options)
-    session = PlaySession(layout, config, behaviours, on_record=lambda r: append_record(path, r))
-    for episode in range(episodes):
-        finish(session)
-        if episode < episodes - 1:
-            session.next_episode()
-    return session
+    return record_session(sample, path, episodes, team=team, **options)
 
 
 def test_each_finished_episode_is_one_line_read_back_as_played(sample, tmp_path):
@@ -112,20 +102,13 @@ def test_the_record_file_is_checked_before_the_study_starts(sample, tmp_path):
 
 
 def _step(server: PlayServerProcess, state: dict) -> None:
-    """One step over HTTP: the first task offered, then straight to its object."""
+    """One step over HTTP: the first task offered, then `toward` its object."""
     person = state["person"]
     if person["turn"] != "act":
-        server.request("/act", {"action": person["options"][0], "t": state["t"]})
-        return
-    (row, col) = person["cell"]
-    goal_row, goal_col = state["layout"]["objects"][person["task"]]
-    if row != goal_row:
-        move = "down" if goal_row > row else "up"
-    elif col != goal_col:
-        move = "right" if goal_col > col else "left"
+        action = person["options"][0]
     else:
-        move = "collect"
-    server.request("/act", {"action": move, "t": state["t"]})
+        action = toward(person["cell"], state["layout"]["objects"][person["task"]])
+    server.request("/act", {"action": action, "t": state["t"]})
 
 
 def _play_episode(server: PlayServerProcess) -> None:
