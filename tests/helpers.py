@@ -312,6 +312,8 @@ class PlayServerProcess:
         )
         assert self.process.stdout is not None
         line = self.process.stdout.readline()
+        while line and "http://" not in line and not line.startswith("Error"):
+            line = self.process.stdout.readline()  # what it says before its address
         if "http://" not in line:
             self.process.kill()
             _, err = self.process.communicate(timeout=30)

@@ -88,6 +88,7 @@ def command(
     from atepomdp.play.record import append_record, check_record_file
     from atepomdp.play.server import PlayServer
     from atepomdp.play.session import PlaySession
+    from atepomdp.simulation import teams
 
     quiet = (ctx.obj or {}).get("verbosity", 0) < 0
     config = simulation_config(
@@ -121,6 +122,11 @@ def command(
             )
 
     session = PlaySession(layout, config, learn_behaviours(layout), on_record=on_record)
+    if not quiet and teams.get(team).ate:
+        click.echo("solving the robot's models (once: they are cached) ...")
+    ready = session.prepare()
+    if not quiet and ready:
+        click.echo(f"{ready} model(s) ready")
     server = PlayServer(session, host, port)
     click.echo(f"Open {server.url} in a browser (Ctrl-C stops the server).")
     try:

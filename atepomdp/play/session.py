@@ -23,7 +23,7 @@ from atepomdp.layouts.parser import format_layout
 from atepomdp.simulation import teams
 from atepomdp.simulation.loop import Episode, SimulationConfig, StepResult, episode_setup
 from atepomdp.simulation.people import Participant
-from atepomdp.simulation.robots.ate import BeliefRobot
+from atepomdp.simulation.robots.ate import AteRobot, BeliefRobot
 from atepomdp.simulation.teammate import Teammate
 from atepomdp.simulation.teams import Banks
 
@@ -122,6 +122,22 @@ class PlaySession:
         self.records: list[dict[str, Any]] = []  # every finished episode's record
         self.index = -1
         self._begin(0)
+
+    def prepare(self) -> int:
+        """Solve before the study what the robot needs at every step of a D robot (one
+        model per perspective; the full D model), so no participant waits on a solve;
+        the number of models made ready. S robots' models depend on the tasks left and
+        are solved when first needed (then cached)."""
+        robot = self.robot
+        if not isinstance(robot, BeliefRobot) or robot.variant != "D":
+            return 0
+        bank: Any = robot.policies
+        if isinstance(robot, AteRobot):
+            for perspective in self.layout.perspectives():
+                bank.get(perspective)
+            return len(self.layout.perspectives())
+        bank.get()
+        return 1
 
     def _begin(self, index: int) -> None:
         """Set up episode ``index`` as `simulate` sets it up."""

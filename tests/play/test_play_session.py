@@ -157,3 +157,21 @@ def test_only_teams_with_a_robot_and_one_person_are_playable(sample):
         PlaySession(layout, SimulationConfig(team="none"), behaviours)
     with pytest.raises(SimulationError, match="unknown team"):
         PlaySession(layout, SimulationConfig(team="robot-x"), behaviours)
+
+
+def test_prepare_solves_every_model_a_d_robot_thinks_with_before_the_study(
+    sample, solver_binary, tmp_path
+):
+    layout, behaviours = sample
+    solve = incprune(cache=tmp_path / "solutions", binary=str(solver_binary))
+    bank = AtePolicies(behaviours, "D", solve=solve)
+    config = SimulationConfig(team="ate-d", episodes=2, seed=3)
+    session = PlaySession(layout, config, behaviours, policies={"D": bank}.get)
+    assert session.prepare() == len(layout.perspectives()) == len(bank) == 5
+    for episode in range(2):
+        finish(session)
+        if episode == 0:
+            session.next_episode()
+    assert len(bank) == 5  # nothing solved while the person played
+    distance = PlaySession(layout, SimulationConfig(team="distance"), behaviours)
+    assert distance.prepare() == 0
