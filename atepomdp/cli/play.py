@@ -3,8 +3,9 @@ robot, one step of the simulation per step of the person, each episode recorded.
 
 The command prints the page's address and serves it until Ctrl-C. The robot acts under
 the team's rules exactly as in `simulate` (the same seed gives the same starts and
-orders, and the robot answers the person's steps as it answers the simulated person's); ``--record FILE`` adds each finished episode to a JSON Lines file,
-whole or not at all (`atepomdp replay FILE` runs it again).
+orders, and the robot answers the person's steps as it answers the simulated person's);
+``--record FILE`` adds each finished episode to a JSON Lines file, whole or not at all
+(`atepomdp replay FILE` runs it again).
 """
 
 from __future__ import annotations
