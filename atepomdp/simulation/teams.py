@@ -133,7 +133,10 @@ def teams(where: Callable[[Team], bool] = lambda team: True) -> list[Team]:
 
 
 def make(
-    config: SimulationConfig, behaviours: Behaviours, policies: Banks | None = None
+    config: SimulationConfig,
+    behaviours: Behaviours,
+    policies: Banks | None = None,
+    observed: Callable[[str], Teammate] | None = None,
 ) -> list[Teammate]:
     """The teammates of ``config.team``, the observed person first.
 
@@ -143,6 +146,8 @@ def make(
         behaviours: the layout's trajectories.
         policies: the banks the ATE robots think with, by `Team.bank_name` (default: a
             bank solving with ``config.method`` through the solution cache).
+        observed: makes the observed person from its name (default a simulated
+            `Person` of the configuration's person model; a `Participant` for a real one).
 
     Returns:
         The people, then the robot if the team has one.
@@ -153,7 +158,8 @@ def make(
     if config.people > 1:  # the observed people, then the Human team's helper
         names = ["human", *(f"person{i}" for i in range(2, config.people + 1)), *names[1:]]
     model = config.person_model
-    mates: list[Teammate] = [Person(name, model) for name in names]
+    first = observed(names[0]) if observed is not None else Person(names[0], model)
+    mates: list[Teammate] = [first, *(Person(name, model) for name in names[1:])]
     if team.robot is not None:
         mates.append(team.robot(Setup(team, config, behaviours, policies)))
     return mates
