@@ -38,8 +38,9 @@ from atepomdp.pomdp.model import TabularPOMDP
 
 #: the observation of a step in which the person stood still (a pause)
 STAY = "stay"
-#: Paths of moves and their probabilities, per (perspective, task): what a person does
-PathDistribution = Mapping[tuple[str, str], Sequence[tuple[Sequence[Move], float]]]
+#: Paths of moves (or their labels) and their probabilities, per (perspective, task):
+#: what a person does
+PathDistribution = Mapping[tuple[str, str], Sequence[tuple[Sequence[Move | str], float]]]
 
 _LOCATION_LINE = "observations: (move, cell the person then stands in), e.g. left_r2c1"
 
@@ -407,7 +408,8 @@ def robust_ate_model(
     Args:
         layout: the gridworld (its cells and name).
         paths: per (perspective, task), (moves ending with ``collect``, probability)
-            pairs whose probabilities sum to 1; the keys of other perspectives are
+            pairs whose probabilities sum to 1, the moves as `Move` or as their labels
+            (a recorded distribution as it is read); the keys of other perspectives are
             ignored, so one distribution serves every perspective.
         perspective: where the person stands: a start or a collected object.
         variant: ``D`` or ``S``.
@@ -436,7 +438,10 @@ def robust_ate_model(
     nodes: list[_Node] = []
     longest: list[Trajectory] = []
     for number, task in enumerate(chosen, start=1):
-        pairs = [(tuple(moves), float(w)) for moves, w in paths[(perspective, task)]]
+        pairs = [
+            (tuple(m if isinstance(m, Move) else Move.parse(m) for m in moves), float(w))
+            for moves, w in paths[(perspective, task)]
+        ]
         _check_paths(perspective, task, pairs)
         nodes += _path_nodes(f"t{number}_{task}", task, pairs, len(nodes))
         moves = max((m for m, _ in pairs), key=len)

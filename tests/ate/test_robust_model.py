@@ -14,7 +14,7 @@ from atepomdp.ate.beliefs import b_full, b_partial
 from atepomdp.ate.build import STAY, build_ate_model, robust_ate_model
 from atepomdp.ate.model import AteModel
 from atepomdp.behaviours import learn_behaviours, path_distribution, shortest_paths
-from atepomdp.errors import AteError
+from atepomdp.errors import AteError, MoveError
 from atepomdp.gridworld import Move, step
 from atepomdp.pomdp.belief import DiscreteUpdater
 
@@ -193,3 +193,15 @@ def test_probabilities_out_of_range_are_refused():
         robust_ate_model(layout, paths, "H", pause=1.0)
     with pytest.raises(AteError, match="noise probability"):
         robust_ate_model(layout, paths, "H", noise=-0.1)
+
+
+def test_paths_may_be_given_as_move_labels():
+    layout = layouts.load("sample")
+    paths = path_distribution(learn_behaviours(layout), every_shortest=True)
+    labelled = {key: [([m.label for m in moves], w) for moves, w in v] for key, v in paths.items()}
+    _same_pomdp(
+        robust_ate_model(layout, paths, "H", pause=0.1),
+        robust_ate_model(layout, labelled, "H", pause=0.1),
+    )
+    with pytest.raises(MoveError, match="unknown move .jump."):
+        robust_ate_model(layout, {("H", "A"): [(["jump", "collect"], 1.0)]}, "H")
