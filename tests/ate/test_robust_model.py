@@ -203,5 +203,5 @@ def test_paths_may_be_given_as_move_labels():
         robust_ate_model(layout, paths, "H", pause=0.1),
         robust_ate_model(layout, labelled, "H", pause=0.1),
     )
-    with pytest.raises(MoveError, match="unknown move .jump."):
+    with pytest.raises(MoveError, match="unknown move 'jump'"):
         robust_ate_model(layout, {("H", "A"): [(["jump", "collect"], 1.0)]}, "H")
