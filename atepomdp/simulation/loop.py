@@ -12,7 +12,10 @@ step is the total time, and nobody acts after it.
 
 Randomness: episode e uses ``default_rng([seed, e, 0])`` for its start cell and arranged
 order and ``default_rng([seed, e, 1])`` for the teammates' choices, so every team meets
-the same orders and the same seed gives identical frames.
+the same orders and the same seed gives identical frames; the person models draw from
+``[seed, e, 2, i]`` (person i) and ``[seed, e, 3]`` (the noisy sensor) alone. With
+several people (`SimulationConfig.people`) the robots see each one (`View.sights`), and
+a collision warns the person whose claim it hit.
 
 What to simulate is a `SimulationConfig` (team, belief, order, episodes, seed, collision
 cost, Distance's threshold, how the ATE models are solved, location observations: the
@@ -23,7 +26,7 @@ move with the cell the person then stands in; everything else is unchanged).
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -32,6 +35,7 @@ import pandas as pd
 
 from atepomdp import layouts
 from atepomdp.ate.beliefs import BELIEFS
+from atepomdp.ate.build import STAY
 from atepomdp.ate.planning import STRATEGIES
 from atepomdp.behaviours import Behaviours, learn_behaviours
 from atepomdp.errors import SimulationError
@@ -39,10 +43,11 @@ from atepomdp.gridworld import Move
 from atepomdp.layouts import Layout
 from atepomdp.simulation import teams
 from atepomdp.simulation.metrics import episode_frame
+from atepomdp.simulation.people import Person, PersonModel, noisy
 from atepomdp.simulation.robots.ate import DEFAULT_TIMING, TIMINGS
 from atepomdp.simulation.teammate import Teammate
 from atepomdp.simulation.teams import Banks
-from atepomdp.simulation.world import ORDERS, Body, View, World
+from atepomdp.simulation.world import ORDERS, Body, Sight, View, World
 
 MAX_STEPS = 10_000  # a guard against a bug, far beyond any real episode
 
@@ -63,6 +68,9 @@ class SimulationConfig:
     binary: str | None = None  # the pomdp-solve to run (default: the vendored build)
     location_observations: bool = False  # ATE teams: observe (move, cell)
     timing: str = DEFAULT_TIMING  # ATE teams: when a certain belief is acted on (`TIMINGS`)
+    people: int = 1  # the people the robot works with (the Human team's helper aside)
+    person: str = "learned"  # how they walk (`people.PersonModel`)
+    robust: bool = False  # ATE teams: models of the person model's paths, pauses, sensor
 
     def check(self) -> None:
         """SimulationError for a team, order, belief or option the simulation does not
@@ -92,6 +100,37 @@ class SimulationConfig:
             raise SimulationError(f"episodes must be at least 1, not {self.episodes}")
         if self.collision_cost < 0:
             raise SimulationError(f"the collision cost must be >= 0, not {self.collision_cost}")
+        model = self.person_model
+        if self.people < 1:
+            raise SimulationError(f"people must be at least 1, not {self.people}")
+        if self.people > 1 and not team.crowd:
+            crowds = ", ".join(t.name for t in teams.teams(lambda t: t.crowd))
+            raise SimulationError(
+                f"{team.label} works with one person only (with several: {crowds})"
+            )
+        if self.people > 1 and self.order != "random" and team.has_robot:
+            raise SimulationError(
+                f"with several people {team.label} runs in random order only: its robot "
+                "cannot tell whose turn an arranged order's next task is"
+            )
+        if self.people > 1 and team.ate and self.timing != DEFAULT_TIMING:
+            raise SimulationError(
+                f"the robot of several people acts with the {DEFAULT_TIMING} timing only"
+            )
+        if self.robust and (not team.ate or team.full):
+            raise SimulationError(
+                f"robust models are for the per-perspective ATE teams, not {self.team!r}"
+            )
+        if self.location_observations and not model.learned:
+            raise SimulationError(
+                "location observations need the learned person (a pause or a noisy move "
+                "has no cell to pair it with)"
+            )
+
+    @property
+    def person_model(self) -> PersonModel:
+        """The people's `PersonModel` (SimulationError for a name it does not know)."""
+        return PersonModel.parse(self.person)
 
     @property
     def robot_belief(self) -> str | None:
@@ -157,7 +196,11 @@ class Episode:
         start: str,
         rng: np.random.Generator,
         collision_cost: int = 1,
+        walks: Sequence[int] = (0,),
     ) -> None:
+        """``walks`` seeds what the person models draw: person i's pauses, detours and
+        paths from ``default_rng([*walks, 2, i])``, the noisy sensor from ``[*walks, 3]``
+        (the learned person draws nothing from them)."""
         if collision_cost < 0:
             raise SimulationError(f"the collision cost must be >= 0, not {collision_cost}")
         world.collision_cost = collision_cost
@@ -167,10 +210,15 @@ class Episode:
         self.collision_cost = collision_cost
         cell = world.layout.cell_of(start)
         bodies = {mate.name: Body(mate.name, cell, start) for mate in team}
-        for mate in team:
-            mate.begin(world, bodies[mate.name], rng)
         self.people = [m for m in team if m.kind == "person"]
         self.robots = [m for m in team if m.kind != "person"]
+        for mate in team:
+            if isinstance(mate, Person):
+                walk = np.random.default_rng([*walks, 2, self.people.index(mate)])
+                mate.begin(world, bodies[mate.name], rng, walk)
+            else:
+                mate.begin(world, bodies[mate.name], rng)
+        self.sensor = np.random.default_rng([*walks, 3])
         self.person = self.people[0]
         self.counts: dict[str, Counter[str]] = {mate.name: Counter() for mate in team}
         self.done_by: dict[str, list[str]] = {mate.name: [] for mate in team}
@@ -222,33 +270,54 @@ class Episode:
             raise SimulationError(f"the episode ended in step {self.t}")
         if self.t >= MAX_STEPS:
             raise SimulationError(f"episode did not end within {MAX_STEPS} steps")
-        world, person = self.world, self.person
+        world, people = self.world, self.people
         self.t = t = self.t + 1
         world.t = t
         first_event = len(world.events)
         turns: list[Turn] = []
-        previous = person.body.cell
-        before = (person.body.place, person.body.progress, person.body.busy)
-        observation: str | None = None
-        for mate in self.people:
+        previous = {m.name: m.body.cell for m in people}
+        before = {m.name: (m.body.place, m.body.progress, m.body.busy) for m in people}
+        moved: dict[str, str | None] = dict.fromkeys(previous)
+        for mate in people:
             turn = self._turn_of_person(mate)
             self.counts[mate.name][turn.kind] += 1
-            if mate is person and turn.move is not None:
-                observation = turn.move
+            moved[mate.name] = turn.move
             turns.append(turn)
             if world.done:
                 break
         if not world.done:
-            place, k = _person_progress(person.body, before, observation is not None)
+            sights = tuple(
+                Sight(
+                    m.name,
+                    noisy(moved[m.name], _noise(m), self.sensor),
+                    m.body.cell,
+                    previous[m.name],
+                    *_person_progress(m.body, before[m.name], moved[m.name] is not None),
+                )
+                for m in people
+            )
+            first = sights[0]
             for robot in self.robots:
-                view = View(t, world, robot.body, observation, person.body.cell, previous, place, k)
+                view = View(
+                    t,
+                    world,
+                    robot.body,
+                    first.observation,
+                    first.cell,
+                    first.previous_cell,
+                    first.place,
+                    first.k,
+                    sights,
+                )
                 turn = self._turn_of_robot(robot, view)
                 self.counts[robot.name][turn.kind] += 1
                 if turn.collided:
                     assert turn.task is not None
                     world.events.append((t, robot.name, "collision", turn.task))
                     self.collisions += 1
-                    self.warning[person.name] += self.collision_cost
+                    owner = world.claims.get(turn.task)
+                    warns = owner if owner in self.warning else people[0].name
+                    self.warning[warns] += self.collision_cost
                     robot.warned(turn.task, view)
                 turns.append(turn)
                 if world.done:
@@ -298,6 +367,12 @@ class Episode:
         view = View(world.t, world, body, None, body.cell, body.cell, body.place, 0)
         if turn == "act":
             task = body.task
+            if isinstance(mate, Person):
+                if mate.stays():
+                    return Turn(
+                        mate.name, "act", f"stays on the way to {task}, at {body.cell}", STAY
+                    )
+                mate.detours(world)
             move = world.act(body, mate.choose_move(view))
             return Turn(mate.name, "act", self._describe_move(body, task, move.label), move.label)
         if turn == "idle":
@@ -305,7 +380,7 @@ class Episode:
         task = mate.think(view)
         if task is None:  # a person always selects when something is free
             return Turn(mate.name, "think", "")
-        world.claim(body, task)
+        world.claim(body, task, mate.path(world, task) if isinstance(mate, Person) else None)
         return Turn(mate.name, "think", f"-> {task}", task=task)
 
     def _turn_of_robot(self, robot: Teammate, view: View) -> Turn:
@@ -351,9 +426,11 @@ def run_episode(
     rng: np.random.Generator,
     collision_cost: int = 1,
     trace: list[str] | None = None,
+    walks: Sequence[int] = (0,),
 ) -> list[dict[str, Any]]:
-    """Simulate one episode; one result row per teammate (see `metrics.EPISODE_COLUMNS`)."""
-    episode = Episode(world, team, start, rng, collision_cost)
+    """Simulate one episode; one result row per teammate (see `metrics.EPISODE_COLUMNS`);
+    ``walks`` seeds the person models' draws (`Episode`)."""
+    episode = Episode(world, team, start, rng, collision_cost, walks)
     while not episode.done:
         result = episode.step()
         if trace is not None:
@@ -361,6 +438,11 @@ def run_episode(
     if trace is not None:
         trace.append(episode.closing_line)
     return episode.rows()
+
+
+def _noise(mate: Teammate) -> float:
+    """How often the robot's sensor reports a wrong move of this person."""
+    return mate.model.noise if isinstance(mate, Person) else 0.0
 
 
 def _person_progress(body: Body, before: tuple[str, int, bool], acted: bool) -> tuple[str, int]:
@@ -424,7 +506,8 @@ def simulate(
     for episode in range(config.episodes):
         world, start, play = episode_setup(layout, behaviours, config, episode)
         lines = trace if (trace is not None and episode == 0) else None
-        for row in run_episode(world, mates, start, play, config.collision_cost, lines):
+        walks = (config.seed, episode)
+        for row in run_episode(world, mates, start, play, config.collision_cost, lines, walks):
             row.update(episode=episode, start=start, order_of_tasks=",".join(world.order))
             rows.append(row)
         if after_episode is not None:
@@ -438,4 +521,9 @@ def simulate(
     frame["seed"] = config.seed
     if config.location_observations:
         frame["location_observations"] = True
+    if config.people > 1:
+        frame["people"] = config.people
+    if not config.person_model.learned or config.robust:
+        frame["person"] = config.person_model.name
+        frame["robust"] = config.robust
     return frame
