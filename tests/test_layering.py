@@ -20,6 +20,7 @@ LAYERS = (
     "errors",
     "_lifetime",
     "_io",
+    "intervals",
     "gridworld",
     "layouts",
     "behaviours",

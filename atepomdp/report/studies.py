@@ -32,6 +32,7 @@ from atepomdp.experiment.studies.generalisation import GeneralisationStudy
 from atepomdp.experiment.studies.people import PeopleStudy, RobustnessStudy
 from atepomdp.experiment.studies.scaling import ScalingStudy
 from atepomdp.experiment.studies.store import read_results
+from atepomdp.intervals import mean_interval, wilson_interval
 from atepomdp.pomdp.pictures import save_figure
 from atepomdp.report.data import load_dissertation_tables
 from atepomdp.report.findings import FINDINGS, Case, verdict
@@ -39,7 +40,6 @@ from atepomdp.report.summaries import SUMMARY_KEYS, summarise_dissertation, summ
 from atepomdp.simulation import teams
 from atepomdp.simulation.world import ORDERS
 
-Z95 = 1.959964  # the normal quantile of a two-sided 95% interval
 RANK_COLUMNS: tuple[str, ...] = (
     "order",
     "team",
@@ -60,29 +60,6 @@ RANK_COLUMNS: tuple[str, ...] = (
     "rank_high",
     "best_robot",
 )
-
-
-def mean_interval(values: pd.Series) -> tuple[float, float, float]:
-    """Mean and its normal 95% interval (mean ± 1.96 standard errors; ddof 1)."""
-    x = values.astype(float).dropna()
-    if x.empty:
-        return (math.nan, math.nan, math.nan)
-    mean = float(x.mean())
-    if len(x) < 2:
-        return (mean, math.nan, math.nan)
-    half = Z95 * float(x.std(ddof=1)) / math.sqrt(len(x))
-    return (mean, mean - half, mean + half)
-
-
-def wilson_interval(held: int, n: int) -> tuple[float, float]:
-    """The Wilson 95% interval of a proportion held/n."""
-    if n == 0:
-        return (math.nan, math.nan)
-    p = held / n
-    denominator = 1 + Z95**2 / n
-    centre = (p + Z95**2 / (2 * n)) / denominator
-    half = Z95 * math.sqrt(p * (1 - p) / n + Z95**2 / (4 * n * n)) / denominator
-    return (max(0.0, centre - half), min(1.0, centre + half))
 
 
 def team_rankings(summary: pd.DataFrame) -> pd.DataFrame:
