@@ -26,7 +26,7 @@ import os
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -36,6 +36,7 @@ import numpy as np
 
 from atepomdp import layouts
 from atepomdp.behaviours import Behaviours, learn_behaviours
+from atepomdp.layouts import Layout
 from atepomdp.pomdp.model import TabularPOMDP
 from atepomdp.pomdp.policy import IMPOSSIBLE, AlphaVectors, PolicyGraphFile
 
@@ -293,6 +294,51 @@ def record_session(sample: object, path: Path, episodes: int, **config: object) 
     )
     for episode in range(episodes):
         finish(session)
+        if episode < episodes - 1:
+            session.next_episode()
+    return session
+
+
+def vertical_first(layout: Layout, place: str, task: str) -> tuple[str, ...]:
+    """The way that walks the vertical leg first, then the horizontal, then collects."""
+    (row, col), (goal_row, goal_col) = layout.cell_of(place), layout.objects[task]
+    vertical = ["down" if goal_row > row else "up"] * abs(goal_row - row)
+    horizontal = ["right" if goal_col > col else "left"] * abs(goal_col - col)
+    return (*vertical, *horizontal, "collect")
+
+
+def play_walking(
+    sample: object,
+    path: Path,
+    way: Callable[[str, str], Sequence[str]],
+    episodes: int,
+    seed: int = 0,
+    team: str = "distance",
+) -> object:
+    """A recorded `PlaySession` whose person walks ``way(place, task)`` to the first free
+    task, each episode appended to ``path``."""
+    from atepomdp.play.record import append_record
+    from atepomdp.play.session import PlaySession
+    from atepomdp.simulation.loop import SimulationConfig
+
+    layout, behaviours = sample  # type: ignore[misc]
+    config = SimulationConfig(team=team, episodes=episodes, seed=seed)
+    session = PlaySession(layout, config, behaviours, on_record=lambda r: append_record(path, r))
+    for episode in range(episodes):
+        place, moves = session.episode.start, []
+        while not session.episode.done:
+            turn = session.turn()
+            if turn == "think":
+                task = session.options()[0]
+                moves = list(way(place, task))
+                session.act(task)
+            elif turn == "act":
+                move = moves.pop(0)
+                session.act(move)
+                if move == "collect":
+                    place = session.participant.body.place
+            else:
+                session.act(turn)
         if episode < episodes - 1:
             session.next_episode()
     return session

@@ -7,6 +7,9 @@ model holding every perspective's trajectories (`LAYOUT-V-full.POMDP`);
 `--location-observations` makes the observations (move, cell) pairs (files end `-loc`).
 `--behaviours FILE` (from `atepomdp learn`) builds them of the paths people took: the most
 frequent path per (perspective, task), the Q-learned one where nobody walked the pair.
+`--robust` builds instead the robust models of several paths per (perspective, task), one
+belief over them: every observed path with its frequency (with `--behaviours`), else every
+shortest path with equal probability (files end `-robust`).
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from pathlib import Path
 
 import click
 
-from atepomdp.ate.model import VARIANTS
+from atepomdp.ate.model import VARIANTS, AteModel
 from atepomdp.cli.options import layout_argument
 from atepomdp.errors import AtepomdpError
 from atepomdp.layouts import Layout
@@ -63,6 +66,12 @@ from atepomdp.layouts import Layout
     help="A behaviours file of observed paths (atepomdp learn): the most frequent path "
     "per (perspective, task) instead of the Q-learned one.",
 )
+@click.option(
+    "--robust",
+    is_flag=True,
+    help="Robust models of several paths per (perspective, task): the observed ones with "
+    "their frequencies (--behaviours), else every shortest path.",
+)
 @click.pass_context
 def command(
     ctx: click.Context,
@@ -73,8 +82,11 @@ def command(
     full: bool,
     location_observations: bool,
     behaviours_path: Path | None,
+    robust: bool,
 ) -> None:
     """Build the ATE-POMDP of every perspective of LAYOUT (a shipped name or a file)."""
+    if robust and (full or location_observations):
+        raise click.UsageError("--robust builds per-perspective models of moves only")
     from atepomdp import _io
     from atepomdp.ate import build_ate_model, build_full_ate_model
     from atepomdp.behaviours import QLearningConfig, learn_behaviours
@@ -83,12 +95,22 @@ def command(
     quiet = (ctx.obj or {}).get("verbosity", 0) < 0
     behaviours = learn_behaviours(layout, QLearningConfig(seed=seed))
     q_learned: list[tuple[str, str]] = []
+    distribution = None
     if behaviours_path is not None:
+        from atepomdp.play.heldout import observed_distribution
         from atepomdp.play.observed import most_frequent_behaviours, read_observed
 
         observed = read_observed(behaviours_path)
+        if robust:
+            distribution, _ = observed_distribution(observed, behaviours)
         behaviours, q_learned = most_frequent_behaviours(observed, behaviours)
-        if not quiet:
+        if not quiet and robust:
+            click.echo(
+                f"{behaviours_path}: every observed path for "
+                f"{len(behaviours) - len(q_learned)} of {len(behaviours)} (perspective, task) "
+                f"pairs, with its frequency; Q-learned for {len(q_learned)}"
+            )
+        elif not quiet:
             click.echo(
                 f"{behaviours_path}: the most frequent observed path for "
                 f"{len(behaviours) - len(q_learned)} of {len(behaviours)} (perspective, task) "
@@ -99,8 +121,18 @@ def command(
     except OSError as exc:
         raise AtepomdpError(f"cannot create {out_dir}: {exc.strerror or exc}") from None
     models = []
-    suffix = "-loc" if location_observations else ""
-    if full:
+    built: list[tuple[str, AteModel]]
+    suffix = "-loc" if location_observations else "-robust" if robust else ""
+    if robust:
+        from atepomdp.ate.build import robust_ate_model
+        from atepomdp.behaviours import path_distribution
+
+        if distribution is None:
+            distribution = path_distribution(behaviours, every_shortest=True)
+        built = [
+            (p, robust_ate_model(layout, distribution, p, variant)) for p in layout.perspectives()
+        ]
+    elif full:
         built = [
             (
                 "full",
@@ -136,6 +168,7 @@ def command(
         "seed": seed,
         "full": full,
         "location_observations": location_observations,
+        "robust": robust,
         "behaviours": str(behaviours_path) if behaviours_path is not None else "q-learning",
         "q_learned_pairs": [list(pair) for pair in q_learned] if behaviours_path else None,
         "models": models,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from helpers import finish
+from helpers import finish, play_walking, vertical_first
 
 from atepomdp import layouts
 from atepomdp.ate import build_ate_model
@@ -29,39 +29,6 @@ from atepomdp.play.session import PlaySession
 from atepomdp.simulation.loop import SimulationConfig
 
 
-def vertical_first(layout, place, task):
-    """The way that walks the vertical leg first, then the horizontal, then collects."""
-    (row, col), (goal_row, goal_col) = layout.cell_of(place), layout.objects[task]
-    vertical = ["down" if goal_row > row else "up"] * abs(goal_row - row)
-    horizontal = ["right" if goal_col > col else "left"] * abs(goal_col - col)
-    return (*vertical, *horizontal, "collect")
-
-
-def play(sample, path, way, episodes, seed=0, team="distance"):
-    """A recorded session whose person walks ``way(place, task)`` to the first free task."""
-    layout, behaviours = sample
-    config = SimulationConfig(team=team, episodes=episodes, seed=seed)
-    session = PlaySession(layout, config, behaviours, on_record=lambda r: append_record(path, r))
-    for episode in range(episodes):
-        place, moves = session.episode.start, []
-        while not session.episode.done:
-            turn = session.turn()
-            if turn == "think":
-                task = session.options()[0]
-                moves = list(way(place, task))
-                session.act(task)
-            elif turn == "act":
-                move = moves.pop(0)
-                session.act(move)
-                if move == "collect":
-                    place = session.participant.body.place
-            else:
-                session.act(turn)
-        if episode < episodes - 1:
-            session.next_episode()
-    return session
-
-
 def walked(record):
     """The (perspective, task) pairs the person completed, from its results."""
     place, pairs = record["start"], []
@@ -74,8 +41,8 @@ def walked(record):
 def test_the_paths_walked_are_counted_per_perspective_and_task(sample, tmp_path):
     layout, behaviours = sample
     upright, learned = tmp_path / "upright.jsonl", tmp_path / "learned.jsonl"
-    play(sample, upright, lambda p, t: vertical_first(layout, p, t), episodes=3, seed=1)
-    play(sample, learned, lambda p, t: behaviours.of(p, t).labels, episodes=2, seed=2)
+    play_walking(sample, upright, lambda p, t: vertical_first(layout, p, t), episodes=3, seed=1)
+    play_walking(sample, learned, lambda p, t: behaviours.of(p, t).labels, episodes=2, seed=2)
     expected: dict = {}
     for path, way in (
         (upright, lambda p, t: vertical_first(layout, p, t)),
@@ -105,7 +72,7 @@ def test_the_paths_walked_are_counted_per_perspective_and_task(sample, tmp_path)
 def test_paths_of_a_record_follow_warnings_and_idling(sample, tmp_path):
     layout, _ = sample
     path = tmp_path / "study.jsonl"
-    play(sample, path, lambda p, t: vertical_first(layout, p, t), episodes=6, team="random")
+    play_walking(sample, path, lambda p, t: vertical_first(layout, p, t), episodes=6, team="random")
     records = read_records(path)
     assert any(r["metrics"][0]["collisions"] for r in records), "a warning interrupted a walk"
     for record in records:
@@ -117,7 +84,7 @@ def test_paths_of_a_record_follow_warnings_and_idling(sample, tmp_path):
 def test_the_behaviours_file_round_trips_and_says_what_it_holds(sample, tmp_path):
     _layout, behaviours = sample
     recording = tmp_path / "study.jsonl"
-    play(sample, recording, lambda p, t: behaviours.of(p, t).labels, episodes=2)
+    play_walking(sample, recording, lambda p, t: behaviours.of(p, t).labels, episodes=2)
     observed = learn_paths(read_records(recording), [str(recording)])
     out = write_observed(tmp_path / "behaviours.json", observed)
     data = json.loads(out.read_text())
@@ -135,8 +102,8 @@ def test_the_behaviours_file_round_trips_and_says_what_it_holds(sample, tmp_path
 def test_models_are_built_of_the_most_frequent_path(sample, tmp_path):
     layout, behaviours = sample
     upright, learned = tmp_path / "upright.jsonl", tmp_path / "learned.jsonl"
-    play(sample, upright, lambda p, t: vertical_first(layout, p, t), episodes=3)
-    play(sample, learned, lambda p, t: behaviours.of(p, t).labels, episodes=1)
+    play_walking(sample, upright, lambda p, t: vertical_first(layout, p, t), episodes=3)
+    play_walking(sample, learned, lambda p, t: behaviours.of(p, t).labels, episodes=1)
     records = read_records(upright) + read_records(learned)
     observed = learn_paths(records, [])
     made, q_learned = most_frequent_behaviours(observed, behaviours)
@@ -157,7 +124,7 @@ def test_models_are_built_of_the_most_frequent_path(sample, tmp_path):
 def test_recordings_of_two_layouts_are_refused(sample, tmp_path):
     _layout, behaviours = sample
     path = tmp_path / "study.jsonl"
-    play(sample, path, lambda p, t: behaviours.of(p, t).labels, episodes=1)
+    play_walking(sample, path, lambda p, t: behaviours.of(p, t).labels, episodes=1)
     other = layouts.load("two-starts")
     config = SimulationConfig(team="distance", episodes=1)
     session = PlaySession(other, config, learn_behaviours(other))
@@ -187,7 +154,7 @@ def test_recordings_of_two_layouts_are_refused(sample, tmp_path):
 def test_a_bad_behaviours_file_is_named(sample, tmp_path, change, message):
     _layout, behaviours = sample
     recording = tmp_path / "study.jsonl"
-    play(sample, recording, lambda p, t: behaviours.of(p, t).labels, episodes=1)
+    play_walking(sample, recording, lambda p, t: behaviours.of(p, t).labels, episodes=1)
     out = write_observed(tmp_path / "b.json", learn_paths(read_records(recording), []))
     data = json.loads(out.read_text())
     change(data)
