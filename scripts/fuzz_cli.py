@@ -43,7 +43,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "tests" / "data"
 ASAN = REPO / "vendor" / "pomdp-solve" / "build" / "pomdp-solve-asan"
-FULL_ENTRIES = 20_000  # compare arrays entry by entry up to this many T + O entries
+FULL_ENTRIES = 20_000  # compare arrays entry by entry up to this many dense T + O entries
 SOLVE_STATES = 12  # solve accepted models up to this many states
 SANITIZER = re.compile(r"Sanitizer|runtime error:")
 
@@ -304,13 +304,13 @@ def compare_readers(binary: Path, path: Path) -> tuple[str, str]:
     """Both readers on one file: (verdict, problem). Verdict is "refused", "accepted" or
     "crashed"; problem is "" when they agree and neither crashed, else what went wrong."""
     from atepomdp.errors import PomdpSyntaxError
-    from atepomdp.formats.pomdp_read import read_pomdp, table_entries
+    from atepomdp.formats.pomdp_read import dense_entries, read_pomdp
 
     sizes = parse_with_solver(binary, path, "true")
     if SANITIZER.search(sizes.stderr) or sizes.returncode not in (0, 255):
         return "crashed", f"the solver's parser exit {sizes.returncode}: {sizes.stderr[-800:]}"
     try:
-        model = read_pomdp(path)
+        model = read_pomdp(path, sparse=True)  # the reader that keeps the solver's limit
     except PomdpSyntaxError as exc:
         if sizes.returncode == 0:
             return "crashed", f"the Python reader refuses what the solver reads: {exc}"
@@ -326,14 +326,16 @@ def compare_readers(binary: Path, path: Path) -> tuple[str, str]:
         return "crashed", f"sizes differ: solver {said}, Python {shape}"
     if abs(float(said["discount"]) - model.discount) > 1e-14:  # type: ignore[arg-type]
         return "crashed", f"discounts differ: {said['discount']} and {model.discount}"
-    if table_entries(*(shape[0], shape[1], shape[2])) > FULL_ENTRIES:
+    if dense_entries(*shape) > FULL_ENTRIES:
         return "accepted", ""
     full = solver_arrays(parse_with_solver(binary, path, "full").stdout)
-    for name, array in (("T", model.T), ("O", model.O), ("R", model.R)):
+    dense = model.to_dense()
+    for name, array in (("T", dense.T), ("O", dense.O), ("R", dense.R)):
         got = np.zeros(array.shape)
         entries: dict[tuple[int, ...], float] = full[name]  # type: ignore[assignment]
-        if len(entries) != array.size:
-            return "crashed", f"{name}: the solver printed {len(entries)} of {array.size} entries"
+        want = array.size if name == "R" else np.count_nonzero(array)
+        if len(entries) != want:
+            return "crashed", f"{name}: the solver printed {len(entries)} of {want} entries"
         for key, value in entries.items():
             got[key] = value
         exact = name != "R"  # rewards are sums, in another order
@@ -376,7 +378,7 @@ def cli_runs(path: Path, accepted: bool, work: Path) -> Iterator[list[str]]:
     if accepted and name.endswith(".POMDP"):
         from atepomdp.formats.pomdp_read import read_pomdp
 
-        if read_pomdp(path).n_states <= SOLVE_STATES:
+        if read_pomdp(path, sparse=True).n_states <= SOLVE_STATES:
             out = work / "solved" / path.stem
             out.parent.mkdir(exist_ok=True)
             yield [

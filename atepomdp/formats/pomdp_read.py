@@ -1,5 +1,6 @@
-"""Read Cassandra ``.POMDP`` files into a TabularPOMDP: a hand-written scanner and a
-recursive-descent parser for the whole grammar pomdp-solve reads.
+"""Read Cassandra ``.POMDP`` files into a TabularPOMDP (or, with ``sparse=True``, a
+SparsePOMDP): a hand-written scanner and a recursive-descent parser for the whole grammar
+pomdp-solve reads.
 
 Grammar (``*`` wildcards, and names or 0-based indices, wherever an action, state or
 observation is named)::
@@ -28,9 +29,15 @@ one below the smallest normal double reads as 0. Counts and indices have at most
 ones. Every T and O row must sum to 1 within 1e-5.
 
 Size limit (the solver's too, so a model one refuses the other refuses): at most
-`MAX_COUNT` states, actions or observations, and at most `MAX_ENTRIES` table entries
-(|A||S|² + |A||S||Z| + |S||Z|, 512 MiB of doubles), checked before anything is
-allocated, so a 200-byte file claiming 30000 states is refused at once. Rewards are folded into
+`MAX_COUNT` states, actions or observations, and at most `MAX_ENTRIES` stored numbers:
+the non-zero T and O entries, |A||S| rewards and |S| start probabilities. Rows are kept
+sparse while the file is read; right after the preamble a model whose least size
+(`least_entries`: R, start and one entry per T and O row) is over the limit is refused,
+and a T or O entry that would take the count over it is refused before it is stored, so
+a 200-byte file claiming 30000 states and ``T: * uniform`` is refused at that line at
+once. The dense form (the default) also needs |A||S|² + |A||S||Z| numbers
+(`dense_entries`) within `MAX_DENSE_ENTRIES`; a bigger model reads with ``sparse=True``.
+Rewards are folded into
 ``R[a, s] = sum_{s', z} T[a, s, s'] O[a, s', z] r(a, s, s', z)`` like the original does
 (so a row that sums to 1 only within 1e-5 scales its reward); ``values: cost`` negates
 them. The start belief defaults to uniform. Comment lines before the first
@@ -43,19 +50,22 @@ import bisect
 import math
 import os
 import re
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
+import scipy.sparse as sp
 
 from atepomdp.errors import PomdpSyntaxError
-from atepomdp.pomdp.model import PROB_TOLERANCE, RESERVED_WORDS, TabularPOMDP
+from atepomdp.pomdp.model import PROB_TOLERANCE, RESERVED_WORDS, SparsePOMDP, TabularPOMDP
 
 _KEYWORDS = RESERVED_WORDS  # the lexer reads these as keywords, never as names
 
 #: the most states, actions or observations a model may have (the solver's limit)
 MAX_COUNT = 1_000_000
-#: the most table entries, |A||S|² + |A||S||Z| + |S||Z|, a model may need (the solver's)
+#: the most numbers a model may store: non-zero T and O entries, R and start (the solver's)
 MAX_ENTRIES = 2**26
+#: the most numbers the dense arrays of a model read as a TabularPOMDP may hold
+MAX_DENSE_ENTRIES = 2**26
 #: the largest file either reader reads (the solver's limit)
 MAX_FILE_BYTES = 2**30
 _MAX_DIGITS = 9  # of a count or an index
@@ -79,11 +89,21 @@ _ALL = slice(None)
 Token = tuple[str, str, int]  # (kind, text, offset); kind is a keyword, NAME, INT, ...
 
 
-def read_pomdp(path: str | os.PathLike[str]) -> TabularPOMDP:
+@overload
+def read_pomdp(path: str | os.PathLike[str], sparse: Literal[False] = False) -> TabularPOMDP: ...
+@overload
+def read_pomdp(path: str | os.PathLike[str], sparse: Literal[True]) -> SparsePOMDP: ...
+@overload
+def read_pomdp(path: str | os.PathLike[str], sparse: bool) -> TabularPOMDP | SparsePOMDP: ...
+
+
+def read_pomdp(path: str | os.PathLike[str], sparse: bool = False) -> TabularPOMDP | SparsePOMDP:
     """Read a ``.POMDP`` file; PomdpSyntaxError (file, line, column) when it is malformed.
 
     Args:
         path: the file.
+        sparse: return a SparsePOMDP (T and O as one sparse matrix per action), for
+            models too big for dense arrays.
 
     Returns:
         The model (rewards folded into ``R[a, s]``, reward form).
@@ -99,15 +119,28 @@ def read_pomdp(path: str | os.PathLike[str]) -> TabularPOMDP:
     # bytes that are not UTF-8 are kept (as lone surrogates): in a comment they are
     # skipped like any text, anywhere else they are an illegal character
     text = data.decode("utf-8", errors="surrogateescape")
-    return parse_pomdp(text, source=name)
+    return parse_pomdp(text, source=name, sparse=sparse)
 
 
-def parse_pomdp(text: str, source: str = "<string>") -> TabularPOMDP:
+@overload
+def parse_pomdp(
+    text: str, source: str = "<string>", sparse: Literal[False] = False
+) -> TabularPOMDP: ...
+@overload
+def parse_pomdp(text: str, source: str, sparse: Literal[True]) -> SparsePOMDP: ...
+@overload
+def parse_pomdp(text: str, source: str, sparse: bool) -> TabularPOMDP | SparsePOMDP: ...
+
+
+def parse_pomdp(
+    text: str, source: str = "<string>", sparse: bool = False
+) -> TabularPOMDP | SparsePOMDP:
     """Parse the text of a ``.POMDP`` file.
 
     Args:
         text: the file's text.
         source: how error messages name it.
+        sparse: return a SparsePOMDP instead of a TabularPOMDP.
 
     Returns:
         The model (rewards folded into ``R[a, s]``, reward form).
@@ -117,15 +150,111 @@ def parse_pomdp(text: str, source: str = "<string>") -> TabularPOMDP:
     >>> m.states, m.R.tolist(), m.start.tolist()
     (['s0', 's1'], [[0.0, -3.0]], [0.5, 0.5])
     """
-    return _Parser(text, source).parse()
+    return _Parser(text, source, sparse).parse()
+
+
+class _Rows:
+    """The rows of T (or O) as the file sets them: per action, row -> {column: value}, the
+    non-zero entries only. `stored` counts them (the quantity the size limit bounds)."""
+
+    def __init__(self, n_a: int, n_r: int, width: int) -> None:
+        self.n_r, self.width = n_r, width
+        self.rows: list[dict[int, dict[int, float]]] = [{} for _ in range(n_a)]
+        self.per_action = [0] * n_a
+        self.stored = 0
+
+    def _actions(self, a: int | slice) -> range:
+        return range(len(self.rows)) if isinstance(a, slice) else range(a, a + 1)
+
+    def count_after(self, a: int | slice, r: int | slice, how: str, value: Any) -> int:
+        """The entries stored once the write ``how`` is done (see `write`)."""
+        total = self.stored
+        for ai in self._actions(a):
+            rows = self.rows[ai]
+            if isinstance(r, slice):
+                covered, existing, removed = self.n_r, rows.values(), self.per_action[ai]
+            else:
+                one = rows.get(r)
+                covered, existing = 1, [one] if one else []
+                removed = len(one) if one else 0
+            if how == "entry":
+                col, v = value
+                present = sum(1 for row in existing if col in row)
+                total += covered - present if v != 0.0 else -present
+            elif how == "fill":
+                total += (covered * self.width if value != 0.0 else 0) - removed
+            elif how == "identity":
+                total += covered - removed
+            elif how == "row":
+                total += covered * int(np.count_nonzero(value)) - removed
+            else:  # a matrix, one row each
+                total += int(np.count_nonzero(value)) - removed
+        return total
+
+    def write(self, a: int | slice, r: int | slice, how: str, value: Any) -> None:
+        """Set rows (a, r) (``*`` for all): ``entry`` (column, v), ``fill`` every column
+        with a value, ``identity``, ``row`` (a row of values) or ``matrix`` (row r of it)."""
+        row_range = range(self.n_r) if isinstance(r, slice) else range(r, r + 1)
+        base: dict[int, float] = {}
+        if how == "fill" and value != 0.0:
+            base = dict.fromkeys(range(self.width), float(value))
+        elif how == "row":
+            base = {int(j): float(value[j]) for j in np.flatnonzero(value)}
+        for ai in self._actions(a):
+            rows = self.rows[ai]
+            for ri in row_range:
+                old = rows.get(ri)
+                before = len(old) if old else 0
+                if how == "entry":
+                    col, v = value
+                    if v != 0.0:
+                        if old is None:
+                            old = rows[ri] = {}
+                        old[col] = float(v)
+                    elif old is not None:
+                        old.pop(col, None)
+                    new = old
+                elif how == "identity":
+                    new = {ri: 1.0}
+                elif how == "matrix":
+                    line = value[ri]
+                    new = {int(j): float(line[j]) for j in np.flatnonzero(line)}
+                else:
+                    new = dict(base)
+                if new:
+                    rows[ri] = new
+                else:
+                    rows.pop(ri, None)
+                after = len(new) if new else 0
+                self.per_action[ai] += after - before
+                self.stored += after - before
+
+    def matrix(self, a: int) -> Any:
+        """Action a's rows as a CSR array, columns ascending."""
+        indptr = np.zeros(self.n_r + 1, dtype=np.int64)
+        cols: list[int] = []
+        vals: list[float] = []
+        rows = self.rows[a]
+        for ri in sorted(rows):
+            row = rows[ri]
+            ordered = sorted(row)
+            cols.extend(ordered)
+            vals.extend(row[c] for c in ordered)
+            indptr[ri + 1] = len(row)
+        np.cumsum(indptr, out=indptr)
+        return sp.csr_array(
+            (np.array(vals, dtype=float), np.array(cols, dtype=np.int64), indptr),
+            shape=(self.n_r, self.width),
+        )
 
 
 class _Parser:
     """One pass over the tokens of one file, filling the arrays as statements arrive."""
 
-    def __init__(self, text: str, source: str) -> None:
+    def __init__(self, text: str, source: str, sparse: bool = False) -> None:
         self.text = text
         self.source = source
+        self.sparse = sparse
         self.line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
         self.header: list[str] = []
         self.tokens = self._scan()
@@ -218,19 +347,27 @@ class _Parser:
 
     # -- the file ------------------------------------------------------------------
 
-    def parse(self) -> TabularPOMDP:
+    def parse(self) -> TabularPOMDP | SparsePOMDP:
         """file := preamble [start] entry*; then the probability checks."""
         self._preamble()
         n_s, n_a, n_z = self.counts["states"], self.counts["actions"], self.counts["observations"]
-        entries = table_entries(n_s, n_a, n_z)
-        if entries > MAX_ENTRIES:
+        least = least_entries(n_s, n_a)
+        if least > MAX_ENTRIES:
             self._fail(
-                f"model too large: {n_s} states, {n_a} actions, {n_z} observations need "
-                f"{entries:.3g} table entries (at most {MAX_ENTRIES})",
+                f"model too large: {n_s} states, {n_a} actions, {n_z} observations need at "
+                f"least {least:.3g} entries (at most {MAX_ENTRIES})",
                 self.tok[2],
             )
-        self.T = np.zeros((n_a, n_s, n_s))
-        self.O = np.zeros((n_a, n_s, n_z))
+        dense = dense_entries(n_s, n_a, n_z)
+        if not self.sparse and dense > MAX_DENSE_ENTRIES:
+            self._fail(
+                f"model too large for dense arrays: {n_s} states, {n_a} actions, {n_z} "
+                f"observations need {dense:.3g} entries (at most {MAX_DENSE_ENTRIES}); "
+                "read it with sparse=True",
+                self.tok[2],
+            )
+        self.T = _Rows(n_a, n_s, n_s)
+        self.O = _Rows(n_a, n_s, n_z)
         self.T_line = np.full((n_a, n_s), -1, dtype=np.int64)
         self.O_line = np.full((n_a, n_s), -1, dtype=np.int64)
         self.R_scalar = np.zeros((n_a, n_s))  # the last whole-cell reward of (a, s)
@@ -254,24 +391,44 @@ class _Parser:
                 )
             else:
                 self._unexpected("'T:', 'O:' or 'R:'")
-        self._check_rows("T", self.T, self.T_line, "state")
-        self._check_rows("O", self.O, self.O_line, "end state")
-        R = self._expected_rewards()
+        T = [self.T.matrix(a) for a in range(n_a)]
+        O = [self.O.matrix(a) for a in range(n_a)]  # noqa: E741
+        self._check_rows("T", T, self.T_line, "state")
+        self._check_rows("O", O, self.O_line, "end state")
+        R = self._expected_rewards(T, O)
         names = {
             kind: self.names[kind] or [f"{kind[0]}{k}" for k in range(self.counts[kind])]
             for kind in ("states", "actions", "observations")
         }
-        return TabularPOMDP(
+        model = SparsePOMDP(
             names["states"],
             names["actions"],
             names["observations"],
-            self.T,
-            self.O,
+            T,
+            O,
             0.0 - R if self.cost else R,
             float(self.discount or 0.0),
             self.start,
             header=self.header,
         )
+        return model if self.sparse else model.to_dense()
+
+    def _store(
+        self, label: str, pos: int, a: int | slice, r: int | slice, how: str, value: Any
+    ) -> None:
+        """Write rows of T or O, refused at ``pos`` when the model would store too many
+        numbers (checked before anything is written)."""
+        table, other = (self.T, self.O) if label == "T" else (self.O, self.T)
+        n_s, n_a = self.counts["states"], self.counts["actions"]
+        total = table.count_after(a, r, how, value) + other.stored + n_a * n_s + n_s
+        if total > MAX_ENTRIES:
+            self._fail(
+                f"model too large: with this entry the model stores {total:.4g} numbers "
+                f"(non-zero T and O entries, {n_a} x {n_s} rewards, {n_s} start "
+                f"probabilities; at most {MAX_ENTRIES})",
+                pos,
+            )
+        table.write(a, r, how, value)
 
     def _preamble(self) -> None:
         """discount, values and the three declarations, in any order, before anything else."""
@@ -532,12 +689,15 @@ class _Parser:
             s = self._ref("states")
             if self.tok[0] == ":":
                 self.i += 1
-                sp = self._ref("states")
+                end = self._ref("states")
                 value, _ = self._prob()
-                self.T[a, s, sp] = value
+                if isinstance(end, slice):
+                    self._store("T", pos, a, s, "fill", value)
+                else:
+                    self._store("T", pos, a, s, "entry", (end, value))
             elif self.tok[0] == "uniform":
                 self.i += 1
-                self.T[a, s, :] = 1.0 / n_s
+                self._store("T", pos, a, s, "fill", 1.0 / n_s)
             elif self.tok[0] in ("reset", "identity"):
                 self._fail(
                     f"T: {self.tok[0]!r} is not allowed for a single row "
@@ -545,17 +705,18 @@ class _Parser:
                     self.tok[2],
                 )
             else:
-                self.T[a, s, :] = self._probs(n_s, "a T row")[0]
+                self._store("T", pos, a, s, "row", self._probs(n_s, "a T row")[0])
             self.T_line[a, s] = pos
             return
         if self.tok[0] == "uniform":
             self.i += 1
-            self.T[a] = 1.0 / n_s
+            self._store("T", pos, a, _ALL, "fill", 1.0 / n_s)
         elif self.tok[0] == "identity":
             self.i += 1
-            self.T[a] = np.eye(n_s)
+            self._store("T", pos, a, _ALL, "identity", 1.0)
         elif self._signed_at(self.i) is not None:
-            self.T[a] = self._probs(n_s * n_s, "a T matrix")[0].reshape(n_s, n_s)
+            values = self._probs(n_s * n_s, "a T matrix")[0].reshape(n_s, n_s)
+            self._store("T", pos, a, _ALL, "matrix", values)
         elif self.tok[0] == "reset":
             self._fail("T: 'reset' is not supported", self.tok[2])
         else:
@@ -571,24 +732,28 @@ class _Parser:
         n_s, n_z = self.counts["states"], self.counts["observations"]
         if self.tok[0] == ":":
             self.i += 1
-            sp = self._ref("states")
+            end = self._ref("states")
             if self.tok[0] == ":":
                 self.i += 1
                 z = self._ref("observations")
                 value, _ = self._prob()
-                self.O[a, sp, z] = value
+                if isinstance(z, slice):
+                    self._store("O", pos, a, end, "fill", value)
+                else:
+                    self._store("O", pos, a, end, "entry", (z, value))
             elif self.tok[0] == "uniform":
                 self.i += 1
-                self.O[a, sp, :] = 1.0 / n_z
+                self._store("O", pos, a, end, "fill", 1.0 / n_z)
             else:
-                self.O[a, sp, :] = self._probs(n_z, "an O row")[0]
-            self.O_line[a, sp] = pos
+                self._store("O", pos, a, end, "row", self._probs(n_z, "an O row")[0])
+            self.O_line[a, end] = pos
             return
         if self.tok[0] == "uniform":
             self.i += 1
-            self.O[a] = 1.0 / n_z
+            self._store("O", pos, a, _ALL, "fill", 1.0 / n_z)
         elif self._signed_at(self.i) is not None:
-            self.O[a] = self._probs(n_s * n_z, "an O matrix")[0].reshape(n_s, n_z)
+            values = self._probs(n_s * n_z, "an O matrix")[0].reshape(n_s, n_z)
+            self._store("O", pos, a, _ALL, "matrix", values)
         else:
             self._unexpected("':', 'uniform' or a matrix after 'O: action'")
         self.O_line[a, :] = pos
@@ -632,7 +797,7 @@ class _Parser:
             return
         self.R_split.append((a, s, sp, z, value))
 
-    def _expected_rewards(self) -> np.ndarray:
+    def _expected_rewards(self, T: list[Any], O: list[Any]) -> np.ndarray:  # noqa: E741
         """R[a, s] = sum_{s', z} T O r, as the original computes it.
 
         A whole-cell reward v becomes v times the row's probability mass (which the 1e-5
@@ -641,7 +806,7 @@ class _Parser:
         for single end states or observations after its last whole-cell reward is summed
         over the end states it can reach (a table of those rows x |Z|).
         """
-        mass = np.einsum("ast,at->as", self.T, self.O.sum(axis=2))
+        mass = np.array([T[a] @ np.asarray(O[a].sum(axis=1)).ravel() for a in range(len(T))])
         R = self.R_scalar * np.where(np.abs(mass - 1.0) <= 1e-12, 1.0, mass)
         cells: dict[tuple[int, int], list[int]] = {}
         n_a, n_s = R.shape
@@ -656,7 +821,8 @@ class _Parser:
             for ai, si in zip(*np.nonzero(chosen), strict=True):
                 cells.setdefault((int(ai), int(si)), []).append(k)
         for (a, s), entries in cells.items():
-            reach = np.flatnonzero(self.T[a, s])
+            lo, hi = T[a].indptr[s], T[a].indptr[s + 1]
+            reach, reach_p = T[a].indices[lo:hi], T[a].data[lo:hi]
             table = np.full((len(reach), self.counts["observations"]), self.R_scalar[a, s])
             for k in entries:
                 _, _, sp, z, value = self.R_split[k]
@@ -665,14 +831,14 @@ class _Parser:
                     table[rows] = value[reach[rows]]
                 else:
                     table[rows[:, None], np.arange(table.shape[1])[z]] = value
-            R[a, s] = float(self.T[a, s, reach] @ (self.O[a, reach] * table).sum(axis=1))
+            R[a, s] = float(reach_p @ (O[a][reach].toarray() * table).sum(axis=1))
         return R
 
     # -- checks --------------------------------------------------------------------
 
-    def _check_rows(self, label: str, array: np.ndarray, where: np.ndarray, row: str) -> None:
+    def _check_rows(self, label: str, matrices: list[Any], where: np.ndarray, row: str) -> None:
         """Every row of T (or O) must sum to 1 within 1e-5, like the original requires."""
-        sums = array.sum(axis=2)
+        sums = np.array([np.asarray(m.sum(axis=1)).ravel() for m in matrices])
         bad = np.argwhere(np.abs(sums - 1.0) > PROB_TOLERANCE)
         if len(bad) == 0:
             return
@@ -694,10 +860,15 @@ class _Parser:
         )
 
 
-def table_entries(states: int, actions: int, observations: int) -> int:
-    """The table entries a model needs, |A||S|² + |A||S||Z| + |S||Z| (T, O and a work
-    table of |S| x |Z|), the quantity `MAX_ENTRIES` bounds here and in the solver."""
-    return actions * states * states + actions * states * observations + states * observations
+def least_entries(states: int, actions: int) -> int:
+    """The fewest numbers a model of these sizes stores, 3|A||S| + |S|: its rewards, its
+    start belief and one entry in each T and O row (each must sum to 1)."""
+    return 3 * actions * states + states
+
+
+def dense_entries(states: int, actions: int, observations: int) -> int:
+    """The numbers of a model's dense T and O arrays, |A||S|² + |A||S||Z|."""
+    return actions * states * states + actions * states * observations
 
 
 def _hits(selector: int | slice, index: int) -> bool:

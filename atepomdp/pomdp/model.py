@@ -279,7 +279,9 @@ class SparsePOMDP(_NamedModel):
         found.extend(_reward_and_start_problems(self))
         return found
 
-    def _distribution_problems(self, label: str, matrices: list[Any], columns: list[str]) -> list[str]:
+    def _distribution_problems(
+        self, label: str, matrices: list[Any], columns: list[str]
+    ) -> list[str]:
         """Entries that are not probabilities and rows that do not sum to 1, per action."""
         found: list[str] = []
         extra = 0

@@ -2,7 +2,7 @@
 spellings where they once parted, on every file of the project's corpus and on seeded
 random files, both refuse, or both accept with the same sizes, discount, T, O, R and
 start (`pomdp-solve -parse_only full`, the sanitizer build). And both refuse a model over
-the one size limit they share before allocating it."""
+the one size limit they share before storing more than it allows."""
 
 from __future__ import annotations
 
@@ -16,7 +16,14 @@ import pytest
 from helpers import bad_files, load_script, problem, problem_files
 
 from atepomdp.errors import PomdpSyntaxError
-from atepomdp.formats.pomdp_read import MAX_COUNT, MAX_ENTRIES, read_pomdp, table_entries
+from atepomdp.formats.pomdp_read import (
+    MAX_COUNT,
+    MAX_DENSE_ENTRIES,
+    MAX_ENTRIES,
+    dense_entries,
+    least_entries,
+    read_pomdp,
+)
 
 fuzz = load_script("fuzz_cli")
 
@@ -114,36 +121,75 @@ def test_mutations_are_seeded(tmp_path: Path, solver_binary: Path) -> None:
     assert runs[0] == runs[1] != runs[2]
 
 
+def _parse_only(binary: Path, path: Path) -> subprocess.CompletedProcess[str]:
+    """`pomdp-solve -pomdp PATH -parse_only true`."""
+    return subprocess.run(
+        [str(binary), "-pomdp", str(path), "-parse_only", "true"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
 def test_the_shared_size_limit(solver_binary: Path, tmp_path: Path) -> None:
-    """8191 states, 1 action, 1 observation need 2^26 - 1 entries: the solver reads such a
-    model and the package's limit admits it; 8192 states need more: both refuse, the
-    package's reader before allocating anything."""
-    assert table_entries(8191, 1, 1) == MAX_ENTRIES - 1 < table_entries(8192, 1, 1)
-    for states, expect in ((8191, 0), (8192, 255)):
-        path = tmp_path / f"s{states}.POMDP"
-        path.write_text(
-            f"discount: 0.9\nvalues: reward\nstates: {states}\nactions: 1\nobservations: 1\n"
-            "T: 0 identity\nO: 0 uniform\n"
-        )
-        done = subprocess.run(
-            [str(solver_binary), "-pomdp", str(path), "-parse_only", "true"],
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        assert done.returncode == expect, done.stderr
-    with pytest.raises(PomdpSyntaxError, match="model too large"):
-        read_pomdp(tmp_path / "s8192.POMDP")
+    """The limit counts stored numbers. With 10^6 states a model stores at least
+    3 |A| 10^6 + 10^6 of them (R, start, one entry per T and O row): 22 actions pass that
+    bound, 23 do not, and both readers refuse those sizes at once, at the same place. An
+    entry that would take the count over 2^26 is refused at its line by both."""
+    assert least_entries(10**6, 21) <= MAX_ENTRIES < least_entries(10**6, 23)
+    assert least_entries(10**6, 22) == 67_000_000 <= MAX_ENTRIES
+    path = tmp_path / "many.POMDP"
+    path.write_text(
+        f"discount: 0.9\nvalues: reward\nstates: {10**6}\nactions: 23\nobservations: 1\n"
+        "T: * identity\n"
+    )
+    assert _parse_only(solver_binary, path).returncode == 255
+    with pytest.raises(PomdpSyntaxError, match="model too large") as refused:
+        read_pomdp(path, sparse=True)
+    assert (refused.value.line, refused.value.column) == (6, 1)
+    # 8191 states, one action: a uniform T row stores 8191 entries, a uniform T matrix
+    # 8191^2 = 67092481, which with R, start and O comes to 67117054 > 2^26
+    path = tmp_path / "uniform.POMDP"
+    path.write_text(
+        "discount: 0.9\nvalues: reward\nstates: 8191\nactions: 1\nobservations: 1\n"
+        "O: 0 uniform\nT: 0 : 0 uniform\n# the matrix:\nT: 0 uniform\n"
+    )
+    done = _parse_only(solver_binary, path)
+    assert done.returncode == 255 and f"{path}:9:1: model too large" in done.stderr, done.stderr
+    with pytest.raises(PomdpSyntaxError, match="model too large") as refused:
+        read_pomdp(path, sparse=True)
+    assert (refused.value.line, refused.value.column) == (9, 1)
     path = tmp_path / "count.POMDP"
     path.write_text(PREAMBLE.replace("states: 2", f"states: {MAX_COUNT + 1}") + BODY)
     with pytest.raises(PomdpSyntaxError, match=f"1 to {MAX_COUNT}"):
         read_pomdp(path)
 
 
+def test_a_sparse_model_over_the_dense_limit(solver_binary: Path, tmp_path: Path) -> None:
+    """A 10^4-state ring (3 * 10^4 transitions) is read by both readers; its dense arrays
+    (3 * 10^8 numbers) would be over the dense form's limit, which says how to read it."""
+    n = 10_000
+    lines = [f"discount: 0.9\nvalues: reward\nstates: {n}\nactions: 3\nobservations: 1"]
+    lines += ["T: 2 identity", "O: * uniform", "R: * : 5 : * : * 1"]
+    lines += [f"T: 0 : {s} : {(s + 1) % n} 1" for s in range(n)]
+    lines += [f"T: 1 : {s} : {(s - 1) % n} 1" for s in range(n)]
+    path = tmp_path / "ring.POMDP"
+    path.write_text("\n".join(lines) + "\n")
+    assert dense_entries(n, 3, 1) > MAX_DENSE_ENTRIES
+    assert _parse_only(solver_binary, path).returncode == 0
+    model = read_pomdp(path, sparse=True)
+    assert [m.nnz for m in model.T] == [n, n, n] and model.T[0][n - 1, 0] == 1.0
+    assert model.R[:, 5].tolist() == [1.0, 1.0, 1.0] and model.R.sum() == 3.0
+    with pytest.raises(PomdpSyntaxError, match="sparse=True"):
+        read_pomdp(path)
+
+
+@pytest.mark.parametrize("sparse", [False, True])
 @pytest.mark.parametrize("states", [30000, 100000000])
-def test_a_small_file_claiming_a_huge_model(states: int, tmp_path: Path) -> None:
+def test_a_small_file_claiming_a_huge_model(states: int, sparse: bool, tmp_path: Path) -> None:
     """A 200-byte file claiming 30000 (or 10^8) states is refused at once, with its place,
-    allocating almost nothing (it once took 17.6 GB and 85 s, or a MemoryError)."""
+    allocating almost nothing (it once took 17.6 GB and 85 s, or a MemoryError): the dense
+    reader at the end of the preamble, the sparse one at `T: * uniform` (1.8e9 entries)."""
     path = tmp_path / "huge.POMDP"
     path.write_text(
         f"discount: 0.9\nvalues: reward\nstates: {states}\nactions: 2\nobservations: 2\n"
@@ -153,7 +199,7 @@ def test_a_small_file_claiming_a_huge_model(states: int, tmp_path: Path) -> None
     began = time.perf_counter()
     try:
         with pytest.raises(PomdpSyntaxError) as refused:
-            read_pomdp(path)
+            read_pomdp(path, sparse=sparse)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
