@@ -1,12 +1,15 @@
-"""Write a TabularPOMDP as a Cassandra ``.POMDP`` file a person can read and any
-pomdp-solve release can parse.
+"""Write a TabularPOMDP or SparsePOMDP as a Cassandra ``.POMDP`` file a person can read and
+any pomdp-solve release can parse.
 
 The file uses names, lists only non-zero entries, and uses ``*`` where one line covers
 many entries (``T: human_A : * : terminal 1.0``, ``O: * : terminal : none 1.0``). Every
 T/O line sets entries to their true values, so their order does not matter; a reward
 line ``R: a : * : * : * v`` comes before the lines that override it for single states.
 Numbers are fixed-point (no exponents: releases before 5.5 do not read them) with the
-shortest digits that read back as the same double, so write -> read is exact.
+shortest digits that read back as the same double, so write -> read is exact. T and O are
+laid out from one sparse matrix per action whichever form the model has, so the dense
+and the sparse form of a model give the same text, and the work grows with the non-zero
+entries, not with |S|².
 """
 
 from __future__ import annotations
@@ -14,12 +17,14 @@ from __future__ import annotations
 import os
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 import jinja2
 import numpy as np
+import scipy.sparse as sp
 
 from atepomdp import _io
-from atepomdp.pomdp.model import TabularPOMDP
+from atepomdp.pomdp.model import SparsePOMDP, TabularPOMDP
 
 #: Rows with more non-zero entries than this are written whole (``T: a : s`` + numbers).
 ROW_FORM_AFTER = 4
@@ -42,7 +47,7 @@ def fixed(value: float) -> str:
     return np.format_float_positional(float(value) + 0.0, unique=True, trim="0")
 
 
-def format_pomdp(model: TabularPOMDP) -> str:
+def format_pomdp(model: TabularPOMDP | SparsePOMDP) -> str:
     """The text of the ``.POMDP`` file for ``model`` (validated first: ModelError if bad).
 
     Args:
@@ -53,6 +58,7 @@ def format_pomdp(model: TabularPOMDP) -> str:
     """
     model.validate()
     states, actions = model.states, model.actions
+    T, O = _per_action(model.T), _per_action(model.O)  # noqa: E741
     template = _ENV.get_template("pomdp.j2")
     return template.render(
         header=[part for line in model.header for part in str(line).splitlines() or [""]],
@@ -61,13 +67,13 @@ def format_pomdp(model: TabularPOMDP) -> str:
         actions=_wrap(actions, len("actions: ")),
         observations=_wrap(model.observations, len("observations: ")),
         start=_start_line(model.start, states),
-        transitions=_probability_lines("T", model.T, actions, states, states),
-        observations_lines=_probability_lines("O", model.O, actions, states, model.observations),
+        transitions=_probability_lines("T", T, actions, states, states),
+        observations_lines=_probability_lines("O", O, actions, states, model.observations),
         rewards=_reward_lines(model.R, actions, states),
     )
 
 
-def write_pomdp(model: TabularPOMDP, path: str | os.PathLike[str]) -> None:
+def write_pomdp(model: TabularPOMDP | SparsePOMDP, path: str | os.PathLike[str]) -> None:
     """Write ``model`` to ``path`` atomically (readers see the old file or the new one).
 
     Args:
@@ -109,55 +115,101 @@ def _numbers_wrapped(values: np.ndarray) -> str:
     return _wrap([fixed(v) for v in values], 0)
 
 
+def _per_action(X: Any) -> list[Any]:
+    """One CSR matrix per action, columns sorted, without explicit zeros (a dense 3-d
+    array's or a SparsePOMDP's list, which already is)."""
+    if isinstance(X, np.ndarray):
+        return [sp.csr_array(M) for M in X]  # keeps the non-zero entries, in order
+    return list(X)
+
+
+def _same(A: Any, B: Any) -> bool:
+    """Whether two sparse matrices hold the same values everywhere."""
+    return bool((A != B).nnz == 0)
+
+
 def _probability_lines(
-    kind: str, X: np.ndarray, actions: list[str], rows: list[str], columns: list[str]
+    kind: str, X: list[Any], actions: list[str], rows: list[str], columns: list[str]
 ) -> list[str]:
-    """Lines for T (``X[a, s, s']``) or O (``X[a, s', z]``), sparse, with ``*`` where it fits."""
-    n_a, n_r, _ = X.shape
+    """Lines for T (``X[a][s, s']``) or O (``X[a][s', z]``), sparse, with ``*`` where it fits."""
+    n_a, n_r = len(X), X[0].shape[0]
     lines: list[str] = []
-    if all(np.array_equal(X[0], X[a]) for a in range(1, n_a)):
+    if all(_same(X[0], X[a]) for a in range(1, n_a)):
         return _matrix_lines(kind, "*", X[0], np.ones(n_r, dtype=bool), rows, columns)
-    shared = np.all(np.equal(X, X[:1]), axis=(0, 2))
+    differs = np.zeros(n_r, dtype=bool)
+    for a in range(1, n_a):
+        differs |= np.diff((X[a] != X[0]).tocsr().indptr) > 0
+    shared = ~differs
     for r in np.flatnonzero(shared):
-        lines.extend(_row_lines(kind, "*", rows[r], X[0, r], columns, np.flatnonzero(X[0, r])))
+        cols, vals = _row(X[0], r)
+        lines.extend(_row_lines(kind, "*", rows[r], cols, vals, columns, cols))
     for a, action in enumerate(actions):
         lines.extend(_matrix_lines(kind, action, X[a], ~shared, rows, columns))
     return lines
 
 
+def _row(M: Any, r: int) -> tuple[np.ndarray, np.ndarray]:
+    """Row r of a CSR matrix: its columns (ascending) and values."""
+    lo, hi = M.indptr[r], M.indptr[r + 1]
+    return M.indices[lo:hi], M.data[lo:hi]
+
+
 def _matrix_lines(
-    kind: str, label: str, M: np.ndarray, emit: np.ndarray, rows: list[str], columns: list[str]
+    kind: str, label: str, M: Any, emit: np.ndarray, rows: list[str], columns: list[str]
 ) -> list[str]:
     """Lines setting the rows ``emit`` of one action's matrix (or ``*``'s) to their values."""
     n_r, n_c = M.shape
     if emit.all():
-        if kind == "T" and np.array_equal(M, np.eye(n_r)):
+        if kind == "T" and n_r == n_c and _same(M, sp.eye_array(n_r, format="csr")):
             return [f"{kind}: {label}", "identity"]
-        if np.all(np.equal(M, 1.0 / n_c)):
+        if M.nnz == n_r * n_c and np.all(np.equal(M.data, 1.0 / n_c)):
             return [f"{kind}: {label}", "uniform"]
-        if np.count_nonzero(M) > M.size // 2:
-            return [f"{kind}: {label}", *(_numbers_wrapped(row) for row in M)]
+        if M.nnz > (n_r * n_c) // 2:
+            return [f"{kind}: {label}", *(_numbers_wrapped(row) for row in M.toarray())]
     lines: list[str] = []
-    constant = np.all(np.equal(M, M[:1]), axis=0) & (M[0] != 0)
-    wild = np.flatnonzero(constant) if emit.sum() > 1 else np.zeros(0, dtype=int)
+    wild = np.zeros(0, dtype=int)
+    if emit.sum() > 1:  # columns every row has, with one value: a `* :` line each
+        by_column = M.tocsc()
+        by_column.sort_indices()
+        full = np.flatnonzero(np.diff(by_column.indptr) == n_r)
+        wild = np.array(
+            [
+                c
+                for c in full
+                if np.all(
+                    by_column.data[by_column.indptr[c] : by_column.indptr[c + 1]]
+                    == by_column.data[by_column.indptr[c]]
+                )
+            ],
+            dtype=int,
+        )
     for c in wild:
         lines.append(f"{kind}: {label} : * : {columns[c]} {fixed(M[0, c])}")
-    todo = (M != 0) & emit[:, None]
-    todo[:, wild] = False
-    counts = todo.sum(axis=1)
-    for r in np.flatnonzero(counts):
-        lines.extend(_row_lines(kind, label, rows[r], M[r], columns, np.flatnonzero(todo[r])))
+    for r in np.flatnonzero(emit):
+        cols, vals = _row(M, r)
+        todo = cols[~np.isin(cols, wild)] if len(wild) else cols
+        if len(todo):
+            lines.extend(_row_lines(kind, label, rows[r], cols, vals, columns, todo))
     return lines
 
 
 def _row_lines(
-    kind: str, label: str, row_name: str, row: np.ndarray, columns: list[str], todo: np.ndarray
+    kind: str,
+    label: str,
+    row_name: str,
+    cols: np.ndarray,
+    vals: np.ndarray,
+    columns: list[str],
+    todo: np.ndarray,
 ) -> list[str]:
-    """One row's entries ``todo`` (those no ``*`` line covers): single entries, or the
-    whole row when there are many."""
+    """One row's entries ``todo`` (those no ``*`` line covers), the row given by its
+    non-zero columns and values: single entries, or the whole row when there are many."""
     if len(todo) > ROW_FORM_AFTER:
+        row = np.zeros(len(columns))
+        row[cols] = vals
         return [f"{kind}: {label} : {row_name}", _numbers_wrapped(row)]
-    return [f"{kind}: {label} : {row_name} : {columns[c]} {fixed(row[c])}" for c in todo]
+    value = dict(zip(cols.tolist(), vals.tolist(), strict=True))
+    return [f"{kind}: {label} : {row_name} : {columns[c]} {fixed(value[c])}" for c in todo]
 
 
 def _reward_lines(R: np.ndarray, actions: list[str], states: list[str]) -> list[str]:
