@@ -24,6 +24,7 @@ _PUBLIC: dict[str, str] = {
     "SolverError": "atepomdp.errors",
     "ImpossibleObservation": "atepomdp.errors",
     "TabularPOMDP": "atepomdp.pomdp.model",
+    "SparsePOMDP": "atepomdp.pomdp.model",
     "read_pomdp": "atepomdp.formats.pomdp_read",
     "parse_pomdp": "atepomdp.formats.pomdp_read",
     "write_pomdp": "atepomdp.formats.pomdp_write",
@@ -75,6 +76,7 @@ __all__ = [
     "Solution",
     "SolutionCache",
     "SolverError",
+    "SparsePOMDP",
     "TabularPOMDP",
     "__version__",
     "b_full",
@@ -125,7 +127,7 @@ if TYPE_CHECKING:
     from atepomdp.pomdp.belief import DiscreteUpdater
     from atepomdp.pomdp.belief_space import estimate_belief_for_nodes, sample_belief_space
     from atepomdp.pomdp.evaluation import Evaluation, evaluate, evaluate_exact, regret
-    from atepomdp.pomdp.model import TabularPOMDP
+    from atepomdp.pomdp.model import SparsePOMDP, TabularPOMDP
     from atepomdp.pomdp.policy import AlphaVectorPolicy, AlphaVectors, PolicyGraph, PolicyTree
     from atepomdp.pomdp.spec import from_spec
     from atepomdp.pomdp.stepthrough import history, stepthrough

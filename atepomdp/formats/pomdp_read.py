@@ -50,6 +50,7 @@ import bisect
 import math
 import os
 import re
+from collections.abc import Iterable
 from typing import Any, Literal, overload
 
 import numpy as np
@@ -171,6 +172,7 @@ class _Rows:
         total = self.stored
         for ai in self._actions(a):
             rows = self.rows[ai]
+            existing: Iterable[dict[int, float]]
             if isinstance(r, slice):
                 covered, existing, removed = self.n_r, rows.values(), self.per_action[ai]
             else:

@@ -148,9 +148,9 @@ def _probability_lines(
     return lines
 
 
-def _row(M: Any, r: int) -> tuple[np.ndarray, np.ndarray]:
+def _row(M: Any, r: int | np.integer[Any]) -> tuple[np.ndarray, np.ndarray]:
     """Row r of a CSR matrix: its columns (ascending) and values."""
-    lo, hi = M.indptr[r], M.indptr[r + 1]
+    lo, hi = M.indptr[r], M.indptr[r + 1]  # r: an int or a numpy integer
     return M.indices[lo:hi], M.data[lo:hi]
 
 

@@ -4,7 +4,8 @@
 ``b'(s') ∝ O[a, s', z] · Σ_s T[a, s, s'] b(s)``. An observation that has probability 0
 under ``b`` and ``a`` is not turned into NaNs or a zero vector: the update raises
 ``ImpossibleObservation`` (carrying the action, the observation and the belief), and the
-caller decides what it means (usually: the world is not what the model assumes).
+caller decides what it means (usually: the world is not what the model assumes). A
+`SparsePOMDP` is updated with its sparse matrices, in time proportional to their entries.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from atepomdp.errors import BeliefError, ImpossibleObservation
-from atepomdp.pomdp.model import TabularPOMDP
+from atepomdp.pomdp.model import SparsePOMDP, TabularPOMDP
 
 #: An observation whose probability is at most this is treated as impossible.
 IMPOSSIBLE_BELOW = 1e-12
@@ -34,7 +35,7 @@ def _index(names: list[str], item: int | str, kind: str) -> int:
 class DiscreteUpdater:
     """The exact Bayes filter of a tabular POMDP (POMDPs.jl's ``DiscreteUpdater``)."""
 
-    def __init__(self, pomdp: TabularPOMDP) -> None:
+    def __init__(self, pomdp: TabularPOMDP | SparsePOMDP) -> None:
         self.pomdp = pomdp
 
     def predict(self, b: np.ndarray, a: int | str) -> np.ndarray:
@@ -43,11 +44,19 @@ class DiscreteUpdater:
         predicted: np.ndarray = np.asarray(b, dtype=float) @ self.pomdp.T[ai]
         return predicted
 
+    def _seen(self, ai: int, zi: int) -> np.ndarray:
+        """O[a, :, z], the probability of seeing z in each end state."""
+        if isinstance(self.pomdp, SparsePOMDP):
+            column: np.ndarray = self.pomdp.O[ai][:, [zi]].toarray().ravel()
+            return column
+        seen: np.ndarray = self.pomdp.O[ai, :, zi]
+        return seen
+
     def probability(self, b: np.ndarray, a: int | str, z: int | str) -> float:
         """P(z | b, a), the normaliser of eq. 2.19."""
         ai = _index(self.pomdp.actions, a, "action")
         zi = _index(self.pomdp.observations, z, "observation")
-        return float(self.predict(b, ai) @ self.pomdp.O[ai, :, zi])
+        return float(self.predict(b, ai) @ self._seen(ai, zi))
 
     def update(self, b: np.ndarray, a: int | str, z: int | str) -> np.ndarray:
         """The posterior b' after doing ``a`` and seeing ``z``.
@@ -63,7 +72,7 @@ class DiscreteUpdater:
         """
         ai = _index(self.pomdp.actions, a, "action")
         zi = _index(self.pomdp.observations, z, "observation")
-        unnormalised = self.predict(b, ai) * self.pomdp.O[ai, :, zi]
+        unnormalised = self.predict(b, ai) * self._seen(ai, zi)
         total = float(unnormalised.sum())
         if not total > IMPOSSIBLE_BELOW:
             raise ImpossibleObservation(

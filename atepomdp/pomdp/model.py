@@ -267,9 +267,13 @@ class SparsePOMDP(_NamedModel):
                 if matrix.shape != shape:
                     found.append(f"{label}[{a}] has shape {matrix.shape}, expected {shape}")
                     bad_shape = True
-        for label, array, shape in (("R", self.R, (n_a, n_s)), ("start", self.start, (n_s,))):
-            if np.shape(array) != shape:
-                found.append(f"{label} has shape {np.shape(array)}, expected {shape}")
+        dense: tuple[tuple[str, np.ndarray, tuple[int, ...]], ...] = (
+            ("R", self.R, (n_a, n_s)),
+            ("start", self.start, (n_s,)),
+        )
+        for label, array, want in dense:
+            if np.shape(array) != want:
+                found.append(f"{label} has shape {np.shape(array)}, expected {want}")
                 bad_shape = True
         found.extend(_discount_problems(self.discount))
         if bad_shape:
@@ -298,12 +302,12 @@ class SparsePOMDP(_NamedModel):
                     f" = {float(data[k])!r} is not a probability"
                 )
             sums = np.asarray(matrix.sum(axis=1)).ravel()
-            for r in np.flatnonzero(np.abs(sums - 1.0) > PROB_TOLERANCE):
+            for row in np.flatnonzero(np.abs(sums - 1.0) > PROB_TOLERANCE):
                 if len(found) >= 10:
                     extra += 1
                     continue
                 found.append(
-                    f"{rows} ({self.actions[a]}, {self.states[r]}) sums to {sums[r]:.6f}, "
+                    f"{rows} ({self.actions[a]}, {self.states[row]}) sums to {sums[row]:.6f}, "
                     f"not 1 (within {PROB_TOLERANCE:g})"
                 )
         if extra > 0:

@@ -36,7 +36,7 @@ from atepomdp.formats.alpha import format_alpha, parse_alpha
 from atepomdp.formats.pg import parse_pg
 from atepomdp.formats.pomdp_read import read_pomdp
 from atepomdp.formats.pomdp_write import format_pomdp
-from atepomdp.pomdp.model import TabularPOMDP
+from atepomdp.pomdp.model import SparsePOMDP, TabularPOMDP
 from atepomdp.pomdp.policy import (
     AlphaVectorPolicy,
     AlphaVectors,
@@ -191,11 +191,12 @@ class PomdpSolve:
 
     def solve(
         self,
-        model: TabularPOMDP | str | os.PathLike[str],
+        model: TabularPOMDP | SparsePOMDP | str | os.PathLike[str],
         progress: Callable[[EpochStat], None] | None = None,
         keep_time_limited: bool = True,
     ) -> Solution:
-        """Solve a TabularPOMDP or a `.POMDP` file (or fetch the solution from the cache).
+        """Solve a TabularPOMDP, a SparsePOMDP or a `.POMDP` file (or fetch the solution
+        from the cache).
 
         Args:
             model: the model, or the path of its `.POMDP` file.
@@ -255,7 +256,7 @@ class PomdpSolve:
                 f"model of {len(states)} states"
             )
 
-    def _warn_if_endless(self, model: TabularPOMDP) -> None:
+    def _warn_if_endless(self, model: TabularPOMDP | SparsePOMDP) -> None:
         """Discount 1 without a horizon stops only if the values stop changing exactly,
         which needs states that pay nothing and cannot be left; warn when there are none."""
         discount = self.options.get("discount", model.discount)
@@ -530,12 +531,18 @@ def _failure_message(
     return f"{what}: {text}" if text else what
 
 
-def _has_zero_closed_set(model: TabularPOMDP) -> bool:
+def _has_zero_closed_set(model: TabularPOMDP | SparsePOMDP) -> bool:
     """Whether some non-empty set of states pays nothing under every action and is never
     left (an absorbing end), found as the largest such set by peeling states off."""
     kept = np.all(model.R == 0.0, axis=0)
     while kept.any():
-        leaves = (model.T[:, kept][:, :, ~kept] > 0).any(axis=(0, 2))
+        leaves: np.ndarray
+        if isinstance(model, SparsePOMDP):
+            leaves = np.zeros(int(kept.sum()), dtype=bool)
+            for T_a in model.T:
+                leaves |= np.diff(T_a[kept][:, ~kept].indptr) > 0
+        else:
+            leaves = np.asarray((model.T[:, kept][:, :, ~kept] > 0).any(axis=(0, 2)))
         if not leaves.any():
             return True
         kept[np.flatnonzero(kept)[leaves]] = False
@@ -543,15 +550,15 @@ def _has_zero_closed_set(model: TabularPOMDP) -> bool:
 
 
 def _model_input(
-    model: TabularPOMDP | str | os.PathLike[str],
-) -> tuple[str, str, dict[str, list[str]], TabularPOMDP]:
+    model: TabularPOMDP | SparsePOMDP | str | os.PathLike[str],
+) -> tuple[str, str, dict[str, list[str]], TabularPOMDP | SparsePOMDP]:
     """The `.POMDP` text to solve, the name to show in messages, the model's names and the
     model itself."""
     if isinstance(model, (str, os.PathLike)):
         path = Path(model)
         if not path.is_file():
             raise SolverError(f"{path}: no such .POMDP file")
-        tabular = read_pomdp(path)
+        tabular: TabularPOMDP | SparsePOMDP = read_pomdp(path, sparse=True)  # at any size
         # bytes that are not UTF-8 can only be in comments of a file the reader accepts:
         # replaced, the solver reads the same model
         text = path.read_bytes().decode("utf-8", errors="replace")
