@@ -28,6 +28,7 @@ import pandas as pd
 
 from atepomdp._lifetime import worker_pool
 from atepomdp.errors import EvaluationError
+from atepomdp.pomdp.model import SparsePOMDP
 from atepomdp.pomdp.policy import IMPOSSIBLE, PolicyGraph, PolicyGraphFile, PolicyTree, TreeNode
 from atepomdp.pomdp.protocols import Updater
 from atepomdp.pomdp.stepthrough import Step, stepthrough, terminal_states
@@ -326,7 +327,9 @@ def evaluate(
 
 
 def _joint(pomdp: Any) -> list[np.ndarray]:
-    """Per action a, M[a][s, s', z] = T(s'|s, a) · O(z|s', a)."""
+    """Per action a, M[a][s, s', z] = T(s'|s, a) · O(z|s', a) (dense: small models only)."""
+    if isinstance(pomdp, SparsePOMDP):
+        pomdp = pomdp.to_dense()
     T = np.asarray(pomdp.T, dtype=float)
     O = np.asarray(pomdp.O, dtype=float)  # noqa: E741
     return [T[a][:, :, None] * O[a][None, :, :] for a in range(T.shape[0])]

@@ -8,7 +8,8 @@ loop ends when it reaches a terminal state (absorbing, reward 0 under every acti
 ATE-POMDPs' ``terminal``) or after ``max_steps``. ``history(steps, pomdp)`` turns the steps
 into a tidy pandas frame (with the running total and discounted return), ``belief_history``
 into a long frame of (step, state, probability). ``sample_step`` is the one draw of
-(s', z, r) that every simulation of a tabular model shares.
+(s', z, r) that every simulation of a tabular model shares; on a `SparsePOMDP` it draws
+from the row's non-zero entries, which picks the same state as the dense row would.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import pandas as pd
 
 from atepomdp.errors import StepthroughError
 from atepomdp.pomdp.belief import DiscreteUpdater
-from atepomdp.pomdp.model import TabularPOMDP
+from atepomdp.pomdp.model import SparsePOMDP, TabularPOMDP
 from atepomdp.pomdp.protocols import Policy, Updater
 
 
@@ -39,10 +40,14 @@ class Step:
     bp: np.ndarray
 
 
-def terminal_states(pomdp: TabularPOMDP) -> list[int]:
+def terminal_states(pomdp: TabularPOMDP | SparsePOMDP) -> list[int]:
     """States that every action keeps in place at reward 0 (absorbing and worthless)."""
     n = len(pomdp.states)
-    stay = np.all(np.isclose(pomdp.T[:, np.arange(n), np.arange(n)], 1.0), axis=0)
+    if isinstance(pomdp, SparsePOMDP):
+        diagonal = np.array([T_a.diagonal() for T_a in pomdp.T])
+    else:
+        diagonal = pomdp.T[:, np.arange(n), np.arange(n)]
+    stay = np.all(np.isclose(diagonal, 1.0), axis=0)
     free = np.all(np.isclose(pomdp.R, 0.0), axis=0)
     return [int(s) for s in np.flatnonzero(stay & free)]
 
@@ -56,18 +61,29 @@ def draw(rng: np.random.Generator, p: np.ndarray) -> int:
     )
 
 
+def _draw_row(rng: np.random.Generator, M: object, r: int) -> int:
+    """`draw` on row r of a CSR matrix, over its non-zero entries: the column drawn."""
+    indptr, indices, data = M.indptr, M.indices, M.data  # type: ignore[attr-defined]
+    lo, hi = indptr[r], indptr[r + 1]
+    return int(indices[lo + draw(rng, data[lo:hi])])
+
+
 def sample_step(
-    pomdp: TabularPOMDP, s: int, a: int, rng: np.random.Generator
+    pomdp: TabularPOMDP | SparsePOMDP, s: int, a: int, rng: np.random.Generator
 ) -> tuple[int, int, float]:
     """One step of the model from true state s under action a: (s', z, r), s' drawn from T
     and then z from O (two uniform draws of ``rng``, in that order)."""
-    sp = draw(rng, pomdp.T[a, s])
-    z = draw(rng, pomdp.O[a, sp])
+    if isinstance(pomdp, SparsePOMDP):
+        sp = _draw_row(rng, pomdp.T[a], s)
+        z = _draw_row(rng, pomdp.O[a], sp)
+    else:
+        sp = draw(rng, pomdp.T[a, s])
+        z = draw(rng, pomdp.O[a, sp])
     return sp, z, float(pomdp.R[a, s])
 
 
 def stepthrough(
-    pomdp: TabularPOMDP,
+    pomdp: TabularPOMDP | SparsePOMDP,
     policy: Policy,
     b0: np.ndarray | None = None,
     *,
@@ -118,7 +134,7 @@ def stepthrough(
         s, b = sp, bp
 
 
-def history(steps: Iterable[Step], pomdp: TabularPOMDP) -> pd.DataFrame:
+def history(steps: Iterable[Step], pomdp: TabularPOMDP | SparsePOMDP) -> pd.DataFrame:
     """The recorded steps as a frame, with the running rewards.
 
     Args:
