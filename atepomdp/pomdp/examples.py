@@ -1,6 +1,7 @@
 """Small POMDPs of our own: classic problems written from their published definitions, and a
 corridor. The test suite solves them; ``scripts/write_examples.py DIR`` writes them as
-``.POMDP`` files (the project keeps them in ``tests/data/problems``).
+``.POMDP`` files (the project keeps them in ``tests/data/problems``). And one big sparse
+model, `ring` (10^4 states by default), for the sparse form's tests and benchmark.
 
 >>> m = corridor()
 >>> m.states
@@ -19,9 +20,10 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+import scipy.sparse as sp
 
 from atepomdp.errors import ModelError
-from atepomdp.pomdp.model import TabularPOMDP
+from atepomdp.pomdp.model import SparsePOMDP, TabularPOMDP
 
 #: How an example file says where it comes from (its last header line).
 WRITTEN_BY = "Written from atepomdp.pomdp.examples by scripts/write_examples.py."
@@ -303,6 +305,33 @@ def shuttle(discount: float = 0.95) -> TabularPOMDP:
             WRITTEN_BY,
         ],
     )
+
+
+def ring(n_states: int = 10_000, seed: int = 7, discount: float = 0.95) -> SparsePOMDP:
+    """A deterministic ring of cells ``c0`` ... : ``left`` and ``right`` move one cell
+    (wrapping around), ``stay`` stays; one observation (``none``), so a point belief stays
+    a point; start at ``c0``. Rewards, seeded: integers 1 to 9, each for one action, on 20
+    cells within 30 of the start and 40 cells anywhere. 3 |S| transitions in all.
+
+    >>> m = ring(100)
+    >>> m.n_states, [t.nnz for t in m.T], int(np.count_nonzero(m.R)) <= 60
+    (100, [100, 100, 100], True)
+    """
+    if n_states < 61:
+        raise ModelError(f"a ring needs at least 61 cells, not {n_states}")
+    rng = np.random.default_rng(seed)
+    cells = np.arange(n_states)
+    moves = ((cells - 1) % n_states, (cells + 1) % n_states, cells)
+    T = [sp.csr_array((np.ones(n_states), (cells, to)), shape=(n_states, n_states)) for to in moves]
+    O = [sp.csr_array(np.ones((n_states, 1)))] * 3  # noqa: E741
+    near = rng.choice(np.arange(-30, 31) % n_states, 20, replace=False)
+    paid = np.unique(np.concatenate([near, rng.choice(n_states, 40, replace=False)]))
+    R = np.zeros((3, n_states))
+    R[rng.integers(0, 3, len(paid)), paid] = rng.integers(1, 10, len(paid))
+    start = np.zeros(n_states)
+    start[0] = 1.0
+    names = [f"c{i}" for i in range(n_states)]
+    return SparsePOMDP(names, ["left", "right", "stay"], ["none"], T, O, R, discount, start)
 
 
 #: Every example by its file name (without ``.POMDP``), each with its default parameters.

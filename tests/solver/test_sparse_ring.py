@@ -16,7 +16,7 @@ import scipy.sparse as sp
 
 from atepomdp.formats.pomdp_read import read_pomdp
 from atepomdp.formats.pomdp_write import write_pomdp
-from atepomdp.pomdp.examples import maze_4x3, tiger
+from atepomdp.pomdp.examples import maze_4x3, ring, tiger
 from atepomdp.pomdp.model import SparsePOMDP
 from atepomdp.solver.pomdpsolve import PomdpSolve, _has_zero_closed_set
 
@@ -25,22 +25,10 @@ HORIZON = 12
 DISCOUNT = 0.95
 
 
-def ring(n: int = N_STATES, seed: int = 7) -> tuple[SparsePOMDP, list[np.ndarray]]:
-    """The ring of n cells and each action's successor of every cell. Rewards: integers 1
-    to 9 on 20 cells near the start (cell 0) and 40 anywhere, each for one action."""
-    rng = np.random.default_rng(seed)
+def moves(n: int = N_STATES) -> list[np.ndarray]:
+    """Each action's successor of every cell, from the ring's definition."""
     cells = np.arange(n)
-    moves = [(cells - 1) % n, (cells + 1) % n, cells]
-    T = [sp.csr_array((np.ones(n), (cells, to)), shape=(n, n)) for to in moves]
-    O = [sp.csr_array(np.ones((n, 1)))] * 3  # noqa: E741
-    near = rng.choice(np.arange(-30, 31) % n, 20, replace=False)
-    paid = np.unique(np.concatenate([near, rng.choice(n, 40, replace=False)]))
-    R = np.zeros((3, n))
-    R[rng.integers(0, 3, len(paid)), paid] = rng.integers(1, 10, len(paid))
-    start = np.zeros(n)
-    start[0] = 1.0
-    names = [f"c{i}" for i in range(n)]
-    return SparsePOMDP(names, ["left", "right", "stay"], ["none"], T, O, R, DISCOUNT, start), moves
+    return [(cells - 1) % n, (cells + 1) % n, cells]
 
 
 def ring_values(model: SparsePOMDP, moves: list[np.ndarray], horizon: int) -> np.ndarray:
@@ -57,7 +45,7 @@ def ring_values(model: SparsePOMDP, moves: list[np.ndarray], horizon: int) -> np
 @pytest.fixture(scope="module")
 def ring_file(tmp_path_factory: pytest.TempPathFactory) -> tuple[SparsePOMDP, Path, float]:
     """The ring, written once: (model, file, seconds the writing took)."""
-    model, _ = ring()
+    model = ring(N_STATES)
     path = tmp_path_factory.mktemp("ring") / "ring.POMDP"
     began = time.perf_counter()
     write_pomdp(model, path)
@@ -67,9 +55,12 @@ def ring_file(tmp_path_factory: pytest.TempPathFactory) -> tuple[SparsePOMDP, Pa
 def test_the_ring_file_is_small_and_reads_back_equal(
     ring_file: tuple[SparsePOMDP, Path, float],
 ) -> None:
-    """One line per non-zero entry (stay: `identity`, O: `uniform`), no row of 10^4
-    numbers; reading it sparse gives the same matrices, rewards and start."""
+    """The ring is what its definition says; its file has one line per non-zero entry
+    (stay: `identity`, O: `uniform`), no row of 10^4 numbers; reading it sparse gives the
+    same matrices, rewards and start."""
     model, path, seconds = ring_file
+    for a, to in enumerate(moves()):
+        assert (model.T[a] != sp.csr_array((np.ones(N_STATES), (np.arange(N_STATES), to)))).nnz == 0
     text = path.read_text()
     lines = text.splitlines()
     assert path.stat().st_size < 1_000_000 and seconds < 10
@@ -96,8 +87,7 @@ def test_the_grid_method_solves_the_ring_exactly(
     the grid's value at the start after H epochs is the dynamic programme's, exactly, and
     its vector's action is an optimal first move."""
     model, path, _ = ring_file
-    _, moves = ring()
-    Q = ring_values(model, moves, HORIZON)
+    Q = ring_values(model, moves(), HORIZON)
     truth = float(Q[:, 0].max())
     assert truth > 10.0  # the rewards near the start are reached
     corners = np.zeros((2 * HORIZON + 1, N_STATES))
