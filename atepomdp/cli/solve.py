@@ -114,7 +114,7 @@ def command(
     )
     target = prefix if prefix is not None else _default_prefix(file)
     check_output_prefix(target)  # before the solve, which may take long
-    model = read_pomdp(file)
+    model = read_pomdp(file, sparse=True)  # only its start belief is used: any size
     show_progress = verbosity >= 0 and sys.stderr.isatty()
 
     def progress(stat: EpochStat) -> None:
