@@ -64,15 +64,19 @@ def _inspect_pomdp(path: Path) -> None:
     """Sizes, sparsity, start belief, header trajectories, validation problems."""
     from atepomdp.formats import read_pomdp
 
-    m = read_pomdp(path)
+    m = read_pomdp(path, sparse=True)  # any size: only counts are shown
     click.echo(f"file: {path}")
     click.echo(
         f"states: {m.n_states}  actions: {m.n_actions}  "
         f"observations: {m.n_observations}  discount: {m.discount:g}"
     )
-    for label, array in (("T", m.T), ("O", m.O), ("R", m.R)):
-        nnz = int(np.count_nonzero(array))
-        click.echo(f"{label}: {nnz} non-zero of {array.size} ({100 * nnz / array.size:.1f}%)")
+    counts = (
+        ("T", sum(t.nnz for t in m.T), m.n_actions * m.n_states * m.n_states),
+        ("O", sum(o.nnz for o in m.O), m.n_actions * m.n_states * m.n_observations),
+        ("R", int(np.count_nonzero(m.R)), m.R.size),
+    )
+    for label, nnz, size in counts:
+        click.echo(f"{label}: {nnz} non-zero of {size} ({100 * nnz / size:.1f}%)")
     support = np.flatnonzero(m.start)
     shown = ", ".join(f"{m.states[s]} {m.start[s]:.6g}" for s in support[:12])
     more = f", ... ({len(support) - 12} more)" if len(support) > 12 else ""
