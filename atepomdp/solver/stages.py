@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from atepomdp.errors import SolverError
-from atepomdp.pomdp.model import TabularPOMDP
+from atepomdp.pomdp.model import SparsePOMDP, TabularPOMDP
 from atepomdp.pomdp.policy import AlphaVectorPolicy, AlphaVectors
 from atepomdp.solver.pomdpsolve import PomdpSolve, Solution
 
@@ -26,7 +26,7 @@ from atepomdp.solver.pomdpsolve import PomdpSolve, Solution
 class Stage:
     """One part of an episode: ``model`` for ``horizon`` steps."""
 
-    model: TabularPOMDP
+    model: TabularPOMDP | SparsePOMDP
     horizon: int
 
 
@@ -53,7 +53,7 @@ class StagedSolution:
             t -= stage.horizon
         raise AssertionError("unreachable: t was checked against the horizon")
 
-    def model_at(self, t: int) -> TabularPOMDP:
+    def model_at(self, t: int) -> TabularPOMDP | SparsePOMDP:
         """The model that governs step ``t``."""
         return self.stages[self.stage_of(t)[0]].model
 
@@ -78,7 +78,7 @@ class StagedSolution:
 
 
 def solve_stages(
-    stages: Sequence[Stage | tuple[TabularPOMDP, int]],
+    stages: Sequence[Stage | tuple[TabularPOMDP | SparsePOMDP, int]],
     method: str = "incprune",
     terminal_values: AlphaVectors | np.ndarray | None = None,
     **options: Any,
@@ -124,7 +124,7 @@ def _check_stages(chain: tuple[Stage, ...]) -> None:
         raise SolverError("an episode needs at least one stage")
     states = chain[0].model.states
     for k, stage in enumerate(chain):
-        if not isinstance(stage.model, TabularPOMDP):
+        if not isinstance(stage.model, (TabularPOMDP, SparsePOMDP)):
             raise SolverError(f"stage {k}: the model is a {type(stage.model).__name__}")
         horizon = stage.horizon
         if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
