@@ -9,7 +9,7 @@ SOLVER := vendor/pomdp-solve/build/pomdp-solve
 JOBS   ?= 2
 RESULTS ?= results
 
-.PHONY: setup solver test lint bench reproduce clean
+.PHONY: setup solver test lint bench reproduce fidelity clean
 
 setup: $(STAMP) solver
 
@@ -30,12 +30,19 @@ test: setup
 lint: setup
 	$(VENV)/bin/ruff check atepomdp tests scripts
 	$(VENV)/bin/ruff format --check atepomdp tests scripts
+	$(VENV)/bin/mypy
 
 bench: setup
 	$(PY) scripts/bench_solver.py
 
 reproduce: setup
 	$(PY) -m atepomdp reproduce --out $(RESULTS) --jobs $(JOBS)
+
+# the comparison with the dissertation's tables at 300 episodes per configuration, so a
+# departure can be told from sampling noise (the tables keep the dissertation's 20)
+FIDELITY_EPISODES ?= 300
+fidelity: setup
+	$(PY) -m atepomdp reproduce --out $(RESULTS) --jobs $(JOBS) --fidelity-episodes $(FIDELITY_EPISODES)
 
 clean:
 	$(MAKE) -C vendor/pomdp-solve clean

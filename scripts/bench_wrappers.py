@@ -31,13 +31,15 @@ from typing import Any
 import numpy as np
 
 from atepomdp import layouts
-from atepomdp.ate import build_ate_model, build_full_ate_model
+from atepomdp.ate.beliefs import runtime_beliefs
+from atepomdp.ate.build import build_ate_model, build_full_ate_model
 from atepomdp.behaviours import learn_behaviours
-from atepomdp.examples import tiger
-from atepomdp.model import TabularPOMDP
-from atepomdp.pomdpfile import format_pomdp
-from atepomdp.simulation.policies import full_runtime_beliefs
-from atepomdp.solver.pomdpsolve import PomdpSolve, find_binary, format_beliefs
+from atepomdp.formats.pomdp_write import format_pomdp
+from atepomdp.pomdp.examples import tiger
+from atepomdp.pomdp.model import TabularPOMDP
+from atepomdp.solver.binary import find_binary
+from atepomdp.solver.options import format_beliefs
+from atepomdp.solver.pomdpsolve import PomdpSolve
 
 COLUMNS = (
     "model",
@@ -96,7 +98,7 @@ def cases(only: set[str] | None) -> Iterator[Case]:
             full.pomdp,
             "grid",
             full.horizon,
-            full_runtime_beliefs(full),
+            runtime_beliefs(full),
         )
 
 

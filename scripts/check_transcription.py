@@ -15,7 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from atepomdp.report.findings import load_dissertation_tables
+from atepomdp.report.data import load_dissertation_tables
 
 
 def _number(cell: str) -> float | None:

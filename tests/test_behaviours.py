@@ -9,12 +9,8 @@ import numpy as np
 import pytest
 
 from atepomdp import layouts
-from atepomdp.behaviours import (
-    BehaviourError,
-    QLearningConfig,
-    learn_behaviours,
-    q_learning,
-)
+from atepomdp.behaviours import QLearningConfig, learn_behaviours, q_learning
+from atepomdp.errors import BehaviourError
 from atepomdp.gridworld import Move
 from atepomdp.layouts import Layout, load, parse
 
@@ -96,7 +92,7 @@ def test_near_ties_go_to_the_preferred_move(learned) -> None:
 
 
 def test_sample_h_to_a() -> None:
-    """The dissertation's one known trajectory (SPEC §3)."""
+    """The dissertation's one known trajectory (§3.5: left, left, up, up, collect)."""
     behaviours = learn_behaviours(load("sample"))
     assert behaviours.of("H", "A").labels == ["left", "left", "up", "up", "collect"]
     assert behaviours.of("H", "A").moves == (Move.LEFT, Move.LEFT, Move.UP, Move.UP, Move.COLLECT)

@@ -2,12 +2,21 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
+from atepomdp.ate.planning import AUTO_MAX_STATES, STRATEGIES
+from atepomdp.layouts.parser import Layout
 
-def _load_layout(ctx: click.Context, param: click.Parameter, value: str):
+if TYPE_CHECKING:
+    from atepomdp.pomdp.model import TabularPOMDP
+    from atepomdp.pomdp.policy import AlphaVectorPolicy, PolicyGraph
+
+
+def _load_layout(ctx: click.Context, param: click.Parameter, value: str) -> Layout:
     """A shipped layout's name or a layout file; an unknown name is a usage error."""
     from atepomdp import layouts
 
@@ -24,13 +33,13 @@ layout_argument = click.argument("layout", callback=_load_layout, metavar="LAYOU
 
 ate_method_option = click.option(
     "--method",
-    type=click.Choice(["auto", "incprune", "grid"]),
+    type=click.Choice(STRATEGIES),
     default="auto",
     show_default=True,
     help="ATE models: incprune (exact), grid (exact at the run-time beliefs, fast), "
-    "auto (incprune up to 25 states, else grid).",
+    f"auto (incprune up to {AUTO_MAX_STATES} states, else grid).",
 )
-"""How the robots' ATE models are solved (`simulation.policies.METHODS`)."""
+"""How the robots' ATE models are solved (`atepomdp.ate.planning.STRATEGIES`)."""
 
 pomdp_solve_option = click.option(
     "--pomdp-solve",
@@ -42,11 +51,57 @@ pomdp_solve_option = click.option(
 """Another pomdp-solve binary; the command receives it as ``binary``."""
 
 
+#: the most episodes a command simulates per configuration: a million episodes of the
+#: experiment's ~500 configurations is already days of simulation
+MAX_EPISODES = 1_000_000
+
+
+def _jobs(ctx: click.Context, param: click.Parameter, value: int) -> int:
+    """--jobs capped at the usable cores (a warning says so)."""
+    from atepomdp._lifetime import worker_count
+
+    return worker_count(value, "--jobs")
+
+
+jobs_option = click.option(
+    "--jobs",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    callback=_jobs,
+    help="Worker processes (at most the usable cores: more are reduced, with a warning).",
+)
+"""How many worker processes; the command receives it capped at the usable cores."""
+
+
+class FiniteSeconds(click.ParamType):  # type: ignore[type-arg]  # generic from click 8.2
+    """A finite number of seconds, at least 0.1 (`inf` and `nan` are refused)."""
+
+    name = "seconds"
+
+    def convert(
+        self, value: object, param: click.Parameter | None, ctx: click.Context | None
+    ) -> float:
+        """The seconds as a float, or a usage error saying what is accepted."""
+        try:
+            seconds = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number of seconds", param, ctx)
+        if not math.isfinite(seconds) or seconds < 0.1:
+            self.fail(f"{value!r}: expected finite seconds, at least 0.1", param, ctx)
+        return seconds
+
+
+FINITE_SECONDS = FiniteSeconds()
+
+
 #: How far (relative to the largest value) a `.pg` may be from its vectors' Bellman equation.
 GRAPH_TOLERANCE = 1e-4
 
 
-def read_solution(prefix: Path, model) -> tuple:
+def read_solution(
+    prefix: Path, model: TabularPOMDP
+) -> tuple[AlphaVectorPolicy, PolicyGraph | None, str]:
     """The policy written at PREFIX (`PREFIX.alpha`, and `PREFIX.pg` when there) for
     ``model``: (AlphaVectorPolicy, PolicyGraph or None, why there is no graph or "").
 
@@ -57,9 +112,10 @@ def read_solution(prefix: Path, model) -> tuple:
     import numpy as np
 
     from atepomdp.errors import AtepomdpError
-    from atepomdp.policy import AlphaVectorPolicy, PolicyGraph
+    from atepomdp.formats.alpha import read_alpha
+    from atepomdp.formats.pg import read_pg
     from atepomdp.pomdp.evaluation import bellman_residual
-    from atepomdp.solver.files import IMPOSSIBLE, read_alpha, read_pg
+    from atepomdp.pomdp.policy import IMPOSSIBLE, AlphaVectorPolicy, PolicyGraph
 
     alpha_path = Path(f"{prefix}.alpha")
     if not alpha_path.is_file():

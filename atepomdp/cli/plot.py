@@ -8,11 +8,16 @@ belief trajectories), coloured by the solution's best action when one is given.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from atepomdp.cli.options import read_solution
+
+if TYPE_CHECKING:
+    from click.decorators import FC
 
 model_argument = click.argument(
     "model_file", type=click.Path(exists=True, dir_okay=False, path_type=Path), metavar="MODEL"
@@ -30,7 +35,7 @@ states_option = click.option(
 )
 
 
-def solution_option(required: bool, help: str):
+def solution_option(required: bool, help: str) -> Callable[[FC], FC]:
     """The --solution PREFIX option (the command receives it as ``prefix``)."""
     return click.option(
         "--solution",
@@ -95,17 +100,17 @@ def policy_graph(
     seed: int,
 ) -> None:
     """Draw the policy graph of the solution at PREFIX for MODEL."""
+    from atepomdp._io import write_text
     from atepomdp.formats import read_model
     from atepomdp.pomdp.belief_space import estimate_belief_for_nodes
     from atepomdp.pomdp.pictures import plot_policy_graph, policy_graph_dot, save_figure
-    from atepomdp.solver.files import write_atomic
 
     model = read_model(model_file)
     _, graph, why_not = read_solution(prefix, model)
     if graph is None:
         raise click.UsageError(f"no policy graph to draw: {why_not}")
     if out.suffix.lower() == ".dot":
-        write_atomic(out, policy_graph_dot(model, graph, reachable_only=not all_nodes))
+        write_text(out, policy_graph_dot(model, graph, reachable_only=not all_nodes))
     else:
         node_beliefs = estimate_belief_for_nodes(model, graph, beliefs, seed=seed)
         fig = plot_policy_graph(

@@ -1,7 +1,12 @@
-"""Text formats of models in and out: Cassandra's ``.POMDP`` and APPL/SARSOP's POMDPX.
+"""Text in, text out: model files and the files pomdp-solve reads and writes.
 
-`read_model(path)` and `write_model(model, path)` choose the format by the file's suffix
-(``.pomdp`` in any case, ``.pomdpx``); `FORMATS` lists them.
+Cassandra `.POMDP` files: `read_pomdp(path)` / `parse_pomdp(text)` give a `TabularPOMDP`,
+`write_pomdp(model, path)` (atomic) and `format_pomdp(model)` go the other way; errors are
+`PomdpSyntaxError` with file, line and column. APPL/SARSOP's POMDPX: `pomdpx`.
+`read_model(path)` and `write_model(model, path)` choose the model format by the file's
+suffix (``.pomdp`` in any case, ``.pomdpx``); `FORMATS` lists them. The solver's `.alpha`
+(value function) and `.pg` (policy graph): `parse_alpha` / `read_alpha` / `format_alpha` /
+`write_alpha` and `parse_pg` / `read_pg`; errors are `SolverFileError`.
 """
 
 from __future__ import annotations
@@ -10,17 +15,34 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from atepomdp.errors import AtepomdpError
+from atepomdp.errors import FormatError
+from atepomdp.formats.alpha import format_alpha, parse_alpha, read_alpha, write_alpha
+from atepomdp.formats.pg import parse_pg, read_pg
+from atepomdp.formats.pomdp_read import parse_pomdp, read_pomdp
+from atepomdp.formats.pomdp_write import format_pomdp, write_pomdp
 
 if TYPE_CHECKING:
-    from atepomdp.model import TabularPOMDP
+    from atepomdp.pomdp.model import TabularPOMDP
 
-#: suffix (lower case) -> format name
+__all__ = [
+    "FORMATS",
+    "format_alpha",
+    "format_of",
+    "format_pomdp",
+    "parse_alpha",
+    "parse_pg",
+    "parse_pomdp",
+    "read_alpha",
+    "read_model",
+    "read_pg",
+    "read_pomdp",
+    "write_alpha",
+    "write_model",
+    "write_pomdp",
+]
+
+#: suffix (lower case) -> model format name
 FORMATS = {".pomdp": "pomdp", ".pomdpx": "pomdpx"}
-
-
-class FormatError(AtepomdpError):
-    """A file whose suffix names no model format this package reads or writes."""
 
 
 def format_of(path: str | os.PathLike[str]) -> str:
@@ -38,8 +60,6 @@ def read_model(path: str | os.PathLike[str]) -> TabularPOMDP:
         from atepomdp.formats.pomdpx import read_pomdpx
 
         return read_pomdpx(path)
-    from atepomdp.pomdpfile import read_pomdp
-
     return read_pomdp(path)
 
 
@@ -50,6 +70,4 @@ def write_model(model: TabularPOMDP, path: str | os.PathLike[str]) -> None:
 
         write_pomdpx(model, path)
         return
-    from atepomdp.pomdpfile import write_pomdp
-
     write_pomdp(model, path)

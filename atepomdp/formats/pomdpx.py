@@ -30,14 +30,15 @@ import re
 import xml.parsers.expat
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NoReturn
 from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
-from atepomdp.errors import LocatedError
-from atepomdp.model import PROB_TOLERANCE, TabularPOMDP
-from atepomdp.pomdpfile.writer import fixed
-from atepomdp.solver.files import write_atomic
+from atepomdp._io import write_text
+from atepomdp.errors import PomdpxError
+from atepomdp.formats.pomdp_write import fixed
+from atepomdp.pomdp.model import PROB_TOLERANCE, TabularPOMDP
 
 #: Names the writer gives the variables of a flat model.
 STATE_PREV, STATE_CURR, ACTION, OBSERVATION, REWARD = (
@@ -114,11 +115,6 @@ _ONCE = _TEXT_ONLY | {
 }
 
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
-
-
-class PomdpxError(LocatedError):
-    """A POMDPX file that is not well-formed, breaks the schema's structure, or describes
-    a model this reader does not hold (located by line and column)."""
 
 
 @dataclass
@@ -351,7 +347,7 @@ class _Reader:
         if len(set(names)) != len(names):
             self._fail(f"variable names must differ: {', '.join(names)}", variable)
 
-    def _fail(self, message: str, at: Element) -> None:
+    def _fail(self, message: str, at: Element) -> NoReturn:
         raise PomdpxError(message, self.source, at.line, at.column)
 
     def _table(
@@ -422,7 +418,7 @@ class _Reader:
         if child is not None and word == "identity":
             if len(listed) != 2 or shape[0] != shape[1]:
                 self._fail(f"{what}: 'identity' needs two '-' values of the same size", table_el)
-            values = np.eye(shape[0])
+            values: np.ndarray = np.eye(shape[0])
         elif child is not None and word == "uniform":
             if tokens[-1] not in ("*", "-"):
                 self._fail(f"{what}: 'uniform' needs '*' or '-' for {dims[-1].name}", table_el)
@@ -468,7 +464,8 @@ class _Reader:
             axes.append(len(parents))
         table = np.transpose(table, axes)
         shape = [len(v.values) for v in order] + ([table.shape[-1]] if has_child else [])
-        return np.broadcast_to(table, shape).copy()
+        arranged: np.ndarray = np.broadcast_to(table, shape).copy()
+        return arranged
 
     def model(self) -> TabularPOMDP:
         """The flat TabularPOMDP the file describes."""
@@ -724,4 +721,4 @@ def format_pomdpx(model: TabularPOMDP, name: str = "model") -> str:
 
 def write_pomdpx(model: TabularPOMDP, path: str | os.PathLike[str]) -> None:
     """Write ``model`` as a POMDPX file, atomically (named after the file's stem)."""
-    write_atomic(path, format_pomdpx(model, Path(path).stem or "model"))
+    write_text(path, format_pomdpx(model, Path(path).stem or "model"))

@@ -20,17 +20,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 import pandas as pd
 
-from atepomdp.errors import AtepomdpError
-from atepomdp.policy import PolicyGraph, PolicyTree, TreeNode
-from atepomdp.solver.files import IMPOSSIBLE, PolicyGraphFile
-from atepomdp.stepthrough import Step, Updater, stepthrough, terminal_states
+from atepomdp._lifetime import worker_pool
+from atepomdp.errors import EvaluationError
+from atepomdp.pomdp.policy import IMPOSSIBLE, PolicyGraph, PolicyGraphFile, PolicyTree, TreeNode
+from atepomdp.pomdp.protocols import Updater
+from atepomdp.pomdp.stepthrough import Step, stepthrough, terminal_states
 
 #: The two-sided 95% quantile of the standard normal distribution.
 Z_95 = 1.959963984540054
@@ -52,11 +52,6 @@ MAX_SWEEPS = 100_000
 
 #: Columns of `Evaluation.returns`, one row per episode.
 RETURN_COLUMNS = ("episode", "return", "total_reward", "steps", "terminated")
-
-
-class EvaluationError(AtepomdpError):
-    """A policy evaluation that cannot be done as asked (no horizon for an endless model,
-    a horizon beyond a policy tree's, a controller that is not closed, ...)."""
 
 
 @dataclass(frozen=True)
@@ -223,11 +218,21 @@ def episode_rng(seed: int, episode: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(episode,)))
 
 
+class _StepOptions(TypedDict):
+    """How an episode is stepped, the same for a controller and a belief policy."""
+
+    rng: np.random.Generator
+    max_steps: int
+    terminal: Sequence[int]
+    updater: Updater | None
+
+
 def _episode(task: _Task, index: int) -> tuple[int, float, float, int, bool]:
     """Run one episode: (index, discounted return, total reward, steps, terminated)."""
     rng = episode_rng(task.seed, index)
-    how = {"rng": rng, "max_steps": task.horizon, "terminal": task.terminal}
-    how["updater"] = task.updater
+    how = _StepOptions(
+        rng=rng, max_steps=task.horizon, terminal=task.terminal, updater=task.updater
+    )
     steps: Iterator[Step]
     if is_controller(task.policy):
         followed = run_controller(task.pomdp, task.policy, task.b0, **how)
@@ -305,7 +310,7 @@ def evaluate(
             if progress is not None:
                 progress(1)
     else:
-        with ProcessPoolExecutor(max_workers=int(jobs)) as pool:
+        with worker_pool(int(jobs)) as pool:
             futures = [pool.submit(_run_chunk, task, chunk) for chunk in _chunks(episodes, jobs)]
             for future in futures:
                 done = future.result()
@@ -368,7 +373,7 @@ def _backup(
     expected value of the nodes below reached by each observation (values ``below``)."""
     R = np.asarray(pomdp.R, dtype=float)
     gamma = float(pomdp.discount)
-    values = R[actions].copy()
+    values: np.ndarray = R[actions].copy()
     for a in np.unique(actions):
         mine = np.flatnonzero(actions == a)
         for z in range(rows.shape[1]):

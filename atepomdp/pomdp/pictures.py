@@ -25,7 +25,7 @@ import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import matplotlib
 import numpy as np
@@ -34,10 +34,10 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch, Patch, Wedge
 from matplotlib.path import Path as CurvePath
 
-from atepomdp.errors import AtepomdpError
-from atepomdp.policy import PolicyGraph, PolicyTree, TreeNode
+from atepomdp._io import write_bytes
+from atepomdp.errors import RenderError
 from atepomdp.pomdp.belief_space import controller_nodes
-from atepomdp.solver.files import IMPOSSIBLE, write_atomic
+from atepomdp.pomdp.policy import IMPOSSIBLE, PolicyGraph, PolicyTree, TreeNode
 
 #: What `save_figure` writes, by suffix.
 FIGURE_FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
@@ -50,10 +50,6 @@ NODE_WIDTH, NODE_HEIGHT, PIE_RADIUS = 1.3, 1.35, 0.36
 DPI = 110
 OTHER_COLOUR = "#bbbbbb"
 UNKNOWN_COLOUR = "#eeeeee"
-
-
-class PictureError(AtepomdpError):
-    """A picture that cannot be drawn or written as asked."""
 
 
 def _palette(name: str, count: int) -> list[Any]:
@@ -87,19 +83,19 @@ def save_figure(fig: Figure, path: str | os.PathLike[str]) -> Path:
     target = Path(path)
     kind = FIGURE_FORMATS.get(target.suffix.lower())
     if kind is None:
-        raise PictureError(f"{target}: pictures are {', '.join(FIGURE_FORMATS)} files")
+        raise RenderError(f"{target}: pictures are {', '.join(FIGURE_FORMATS)} files")
     if target.is_dir():
-        raise PictureError(f"{target}: is a folder, expected a file name")
+        raise RenderError(f"{target}: is a folder, expected a file name")
     if not target.parent.is_dir():
-        raise PictureError(f"{target}: the folder {target.parent} does not exist")
+        raise RenderError(f"{target}: the folder {target.parent} does not exist")
     buffer = io.BytesIO()
     metadata = {"png": {"Software": None}, "svg": {"Date": None}, "pdf": {"CreationDate": None}}
     with matplotlib.rc_context({"svg.hashsalt": "atepomdp", "svg.fonttype": "none"}):
         fig.savefig(buffer, format=kind, facecolor="white", metadata=metadata[kind])
     try:
-        write_atomic(target, buffer.getvalue())
+        write_bytes(target, buffer.getvalue())
     except OSError as exc:
-        raise PictureError(f"{target}: cannot write the picture: {exc}") from None
+        raise RenderError(f"{target}: cannot write the picture: {exc}") from None
     return target
 
 
@@ -125,13 +121,13 @@ def graph_shape(
     actions: dict[Any, int] = {}
     successors: dict[Any, list[tuple[int, Any]]] = {}
     for node in nodes:
+        found: list[tuple[int, Any]] = []
         if isinstance(controller, PolicyTree):
             left, row_id = int(node[0]), int(node[1])
             layer = controller.layers[left - 1]
             row = int(np.flatnonzero(layer.nodes == row_id)[0])
             actions[node] = int(layer.node_actions[row])
             below = controller.layers[left - 2] if left > 1 else None
-            found = []
             if below is not None:
                 held = {int(n) for n in below.nodes}
                 for z, nxt in enumerate(layer.successors[row]):
@@ -141,11 +137,11 @@ def graph_shape(
             row = int(np.flatnonzero(controller.nodes == node)[0])
             actions[node] = int(controller.node_actions[row])
             held_ids = {int(n) for n in controller.nodes}
-            found = [
+            found.extend(
                 (z, int(nxt))
                 for z, nxt in enumerate(controller.successors[row])
                 if int(nxt) != IMPOSSIBLE and int(nxt) in held_ids
-            ]
+            )
         successors[node] = found
     if reachable_only:
         order = [start]
@@ -156,7 +152,7 @@ def graph_shape(
                     seen.add(nxt)
                     order.append(nxt)
         nodes = [n for n in nodes if n in seen]
-    edges = []
+    edges: list[tuple[Any, Any, tuple[int, ...]]] = []
     for node in nodes:
         merged: dict[Any, list[int]] = {}
         for z, nxt in successors[node]:
@@ -232,9 +228,9 @@ def _dot_layout(shape: GraphShape, source: str, dot: str) -> GraphLayout:
             [dot, "-Tplain"], input=source, capture_output=True, text=True, timeout=60, check=False
         )
     except (OSError, subprocess.TimeoutExpired) as exc:
-        raise PictureError(f"could not run {dot}: {exc}") from None
+        raise RenderError(f"could not run {dot}: {exc}") from None
     if done.returncode != 0:
-        raise PictureError(f"{dot} failed: {done.stderr.strip()}")
+        raise RenderError(f"{dot} failed: {done.stderr.strip()}")
     by_name = {f"n{i}": node for i, node in enumerate(shape.nodes)}
     centres: dict[Any, tuple[float, float]] = {}
     curves = []
@@ -338,10 +334,10 @@ def layout_policy_graph(pomdp: Any, shape: GraphShape, layout: str = "auto") -> 
     """Where the nodes and edges of a drawing go: Graphviz's layout ("dot", or "auto"
     when dot is installed) or this module's own ("matplotlib")."""
     if layout not in LAYOUTS:
-        raise PictureError(f"unknown layout {layout!r} ({', '.join(LAYOUTS)})")
+        raise RenderError(f"unknown layout {layout!r} ({', '.join(LAYOUTS)})")
     dot = find_dot() if layout in ("auto", "dot") else None
     if layout == "dot" and dot is None:
-        raise PictureError("Graphviz's dot is not installed (Debian: apt-get install graphviz)")
+        raise RenderError("Graphviz's dot is not installed (Debian: apt-get install graphviz)")
     if dot is None:
         return _own_layout(shape)
     return _dot_layout(shape, _dot_source(pomdp, shape), dot)
@@ -383,7 +379,7 @@ def plot_policy_graph(
 ) -> Figure:
     """The controller as a layered graph with a belief pie per node (``beliefs``: node ->
     belief, default `estimate_belief_for_nodes` by simulation). ``layout``: "dot"
-    (Graphviz, PictureError when missing), "matplotlib", or "auto" (dot when installed)."""
+    (Graphviz, RenderError when missing), "matplotlib", or "auto" (dot when installed)."""
     from atepomdp.pomdp.belief_space import estimate_belief_for_nodes
 
     start_belief = np.asarray(pomdp.start if b0 is None else b0, dtype=float)
@@ -545,19 +541,20 @@ def plot_policy_graph(
         Patch(facecolor="white", edgecolor=colours[a], linewidth=3, label=pomdp.actions[a])
         for a in used
     ]
-    for handles, heading, corner in (
-        (state_handles, "belief (pie)", "left"),
-        (action_handles, "action (outline)", "right"),
-    ):
+    legends: list[tuple[list[Patch], str, Literal["lower left", "lower right"], float]] = [
+        (state_handles, "belief (pie)", "lower left", 0.0),
+        (action_handles, "action (outline)", "lower right", 1.0),
+    ]
+    for handles, heading, corner, x in legends:
         fig.legend(
             handles=handles,
             title=heading,
-            loc=f"lower {corner}",
+            loc=corner,
             ncols=min(4, len(handles)),
             fontsize=8,
             title_fontsize=8,
             frameon=False,
-            bbox_to_anchor=(0.0 if corner == "left" else 1.0, 0.0),
+            bbox_to_anchor=(x, 0.0),
         )
     kind = (
         f"policy tree, horizon {controller.horizon}"
@@ -590,14 +587,14 @@ def _chosen_states(pomdp: Any, states: Sequence[int | str] | None, limit: int = 
         for s in states:
             if isinstance(s, str):
                 if s not in names:
-                    raise PictureError(f"no state named {s!r}")
+                    raise RenderError(f"no state named {s!r}")
                 chosen.append(names.index(s))
             else:
                 if not 0 <= int(s) < len(names):
-                    raise PictureError(f"state index {s} out of range")
+                    raise RenderError(f"state index {s} out of range")
                 chosen.append(int(s))
         if len(set(chosen)) != len(chosen) or len(chosen) < 2:
-            raise PictureError("choose at least two different states")
+            raise RenderError("choose at least two different states")
         return chosen
     start = np.asarray(pomdp.start, dtype=float)
     ranked = [int(s) for s in np.argsort(-start, kind="stable")]
@@ -608,7 +605,8 @@ def _simplex_xy(beliefs: np.ndarray) -> np.ndarray:
     """Barycentric (N, 3) beliefs to 2-D points of an equilateral triangle (corner 0 at the
     bottom left, 1 at the bottom right, 2 at the top)."""
     corners = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, math.sqrt(3) / 2]])
-    return np.asarray(beliefs) @ corners
+    points: np.ndarray = np.asarray(beliefs, dtype=float) @ corners
+    return points
 
 
 def _simplex_frame(ax: Any, labels: Sequence[str]) -> None:
@@ -741,11 +739,11 @@ def plot_value_function(
     fig = _figure(4.2 * cols, 3.4 * rows + 1.0)
     axes = fig.subplots(rows, cols, squeeze=False)
     xs = np.linspace(0.0, 1.0, resolution)
-    used: set[int] = set()
+    used_anywhere: set[int] = set()
     for ax, (i, j) in zip(axes.flat, pairs, strict=False):
         beliefs = np.zeros((resolution, n_states))
         beliefs[:, i], beliefs[:, j] = 1.0 - xs, xs
-        used.update(_envelope(ax, xs, beliefs, policy, colours))
+        used_anywhere.update(_envelope(ax, xs, beliefs, policy, colours))
         ax.set_title(f"{pomdp.states[i]} → {pomdp.states[j]}", fontsize=9)
         ax.set_xlabel(f"b({pomdp.states[j]})", fontsize=8)
         ax.set_ylabel("V(b)", fontsize=8)
@@ -758,7 +756,7 @@ def plot_value_function(
         fontsize=10,
     )
     fig.tight_layout(rect=(0, 0.1, 1, 0.95))
-    _action_legend(fig, pomdp, sorted(used), colours)
+    _action_legend(fig, pomdp, sorted(used_anywhere), colours)
     return fig
 
 
@@ -777,7 +775,7 @@ def plot_belief_space(
     beliefs = np.atleast_2d(np.asarray(beliefs, dtype=float))
     n_states = len(pomdp.states)
     if beliefs.shape[1] != n_states:
-        raise PictureError(f"beliefs have {beliefs.shape[1]} values, the model {n_states} states")
+        raise RenderError(f"beliefs have {beliefs.shape[1]} values, the model {n_states} states")
     colours = action_colours(len(pomdp.actions))
     if policy is not None:
         actions = np.asarray(policy.action(beliefs)).reshape(-1)

@@ -37,7 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from atepomdp.model import ModelError, TabularPOMDP
+from atepomdp.errors import ModelError
+from atepomdp.pomdp.model import TabularPOMDP
 
 WILDCARD = "*"
 

@@ -6,37 +6,29 @@ no half-written output. Files written from the same numbers have the same bytes.
 
 from __future__ import annotations
 
-import io
-import shutil
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pandas as pd
 
+from atepomdp import _io
 from atepomdp.experiment.sweep import equation_lines, simulated_curves
-from atepomdp.report.document import DISSERTATION_TABLES, ReportInputs, relative, report_markdown
-from atepomdp.report.figures import COST_FIGURES, TOTAL_TIME_FIGURES, cost_figure, total_time_figure
+from atepomdp.report.data import (
+    COST_FIGURES,
+    DISSERTATION_TABLES,
+    TOTAL_TIME_FIGURES,
+    load_dissertation_tables,
+)
+from atepomdp.report.document import ReportInputs, relative, report_markdown
+from atepomdp.report.fidelity import fidelity_cells
+from atepomdp.report.figures import cost_figure, fidelity_figure, total_time_figure
 from atepomdp.report.pictures import layout_pictures
 from atepomdp.report.tables import results_table, to_csv, to_latex, to_markdown
-from atepomdp.solver.files import write_atomic
 
 if TYPE_CHECKING:
     from atepomdp.experiment.appendix_b import AppendixB
 
-
-def frame_csv(frame: pd.DataFrame) -> str:
-    """A frame as CSV text with fixed float formatting (stable bytes)."""
-    buffer = io.StringIO()
-    frame.to_csv(buffer, index=False, lineterminator="\n", float_format="%.6g")
-    return buffer.getvalue()
-
-
-def copy_atomic(source: Path, target: Path) -> None:
-    """Copy a file through a temporary name in the target's folder."""
-    target.parent.mkdir(parents=True, exist_ok=True)
-    temporary = target.with_name(f".{target.name}.tmp")
-    shutil.copyfile(source, temporary)
-    temporary.replace(target)
+_FLOATS = "%.6g"  # the CSVs' float format: fixed, so the same numbers give the same bytes
 
 
 def write_tables(out: Path, results: pd.DataFrame) -> dict[tuple[str, str], dict[str, str]]:
@@ -55,7 +47,7 @@ def write_tables(out: Path, results: pd.DataFrame) -> dict[tuple[str, str], dict
             "tex": (stem.with_suffix(".tex"), to_latex(table, title, f"tab:{layout}-{order}")),
         }
         for path, text in files.values():
-            write_atomic(path, text)
+            _io.write_text(path, text)
         written[(layout, order)] = {k: relative(p, out) for k, (p, _) in files.items()}
     return written
 
@@ -70,15 +62,21 @@ def write_report(
     costs: list[int],
     solver: pd.DataFrame,
     model_files: list[Path],
-    notes: list[str] | None = None,
     appendix_b: AppendixB | None = None,
     location: pd.DataFrame | None = None,
     location_note: str = "",
+    fidelity: pd.DataFrame | None = None,
+    fidelity_episodes: int | None = None,
+    timing: pd.DataFrame | None = None,
 ) -> Path:
-    """Write every output of `make reproduce` into `out`; returns report.md's path."""
+    """Write every output of `make reproduce` into `out`; returns report.md's path.
+
+    ``fidelity`` holds the episodes compared cell by cell with the dissertation's tables
+    (default: ``results``), ``fidelity_episodes`` their number per configuration;
+    ``timing`` is the timing study's frame, when it ran."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    write_atomic(out / "episodes.csv", frame_csv(results))
+    _io.write_csv(out / "episodes.csv", results, _FLOATS)
     curves = simulated_curves(results, sweep_results, costs)
     lines = equation_lines(results, costs)
     sweep = curves.merge(
@@ -86,21 +84,32 @@ def write_report(
         on=["layout", "order", "team", "belief", "collision_cost"],
         how="left",
     )
-    write_atomic(out / "sweep.csv", frame_csv(sweep))
-    write_atomic(out / "solver.csv", frame_csv(solver))
+    _io.write_csv(out / "sweep.csv", sweep, _FLOATS)
+    _io.write_csv(out / "solver.csv", solver, _FLOATS)
     inputs = ReportInputs(
         results=results,
         episodes=episodes,
         seed=seed,
         costs=costs,
         solver=solver,
-        notes=list(notes or []),
         appendix_b=appendix_b,
         location=location,
         location_note=location_note,
     )
     if location is not None:
-        write_atomic(out / "location.csv", frame_csv(location))
+        _io.write_csv(out / "location.csv", location, _FLOATS)
+    compared = results if fidelity is None else fidelity
+    inputs.fidelity_episodes = episodes if fidelity_episodes is None else fidelity_episodes
+    inputs.fidelity = compared
+    inputs.cells = fidelity_cells(compared, load_dissertation_tables())
+    _io.write_csv(out / "fidelity.csv", inputs.cells, _FLOATS)
+    inputs.fidelity_figure = relative(
+        fidelity_figure(inputs.cells, out / "figures" / "fidelity-z.png", inputs.fidelity_episodes),
+        out,
+    )
+    if timing is not None:
+        inputs.timing = timing
+        _io.write_csv(out / "timing.csv", timing, _FLOATS)
     inputs.tables = write_tables(out, results)
     for layout in dict.fromkeys(results["layout"]):
         path = total_time_figure(
@@ -137,8 +146,8 @@ def write_report(
             inputs.models.append(relative(source.resolve(), out.resolve()))
             continue
         target = out / "models" / source.name
-        copy_atomic(source, target)
+        _io.copy_file(source, target)
         inputs.models.append(relative(target, out))
     report = out / "report.md"
-    write_atomic(report, report_markdown(inputs))
+    _io.write_text(report, report_markdown(inputs))
     return report

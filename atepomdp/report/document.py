@@ -1,40 +1,35 @@
 """`report.md`: the reproduction's run, solver table, tables, figures and §4.3 findings,
 the full-model teams against the per-perspective ones, Appendix B and location
-observations (issue 6)."""
+observations."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
-from atepomdp.experiment.solving import FULL_EXACT_BUDGET_SECONDS, FULL_EXACT_MAX_STATES
-from atepomdp.report import findings as fnd
-from atepomdp.report.comparison import dissertation_table, side_by_side_markdown
-from atepomdp.report.tables import group_label, results_table
+from atepomdp.ate.planning import FULL_EXACT_BUDGET_SECONDS, FULL_EXACT_MAX_STATES
+from atepomdp.report.data import DISSERTATION_TABLES, dissertation_table, load_dissertation_tables
+from atepomdp.report.departures import (
+    DEPARTURES,
+    LAYOUT_CONFIDENCE,
+    timing_finding,
+    unexplained,
+)
+from atepomdp.report.fidelity import WITHIN, cell_label, shares, verdict_pairs, z_text
+from atepomdp.report.findings import FINDINGS, verdict
+from atepomdp.report.summaries import episode_means, summarise_dissertation, summarise_results
+from atepomdp.report.tables import results_table, side_by_side_markdown
+from atepomdp.simulation import teams
 
 if TYPE_CHECKING:
     from atepomdp.experiment.appendix_b import AppendixB
 
-PER_PERSPECTIVE = {"ate-d-full": "ate-d", "ate-s-full": "ate-s"}  # full team -> its twin
-
-DISSERTATION_TABLES = {
-    ("sample", "random"): "4.1",
-    ("sample", "arranged"): "4.2",
-    ("5x5a", "random"): "4.3",
-    ("5x5b", "random"): "4.4",
-    ("5x5c", "random"): "4.5",
-    ("5x5a", "arranged"): "4.6",
-    ("5x5b", "arranged"): "4.7",
-    ("5x5c", "arranged"): "4.8",
-    ("6x6", "random"): "4.9",
-    ("7x7", "random"): "4.10",
-    ("6x6", "arranged"): "4.11",
-    ("7x7", "arranged"): "4.12",
-}
+# full team -> its per-perspective twin
+PER_PERSPECTIVE = {t.name: t.twin for t in teams.teams(lambda t: t.twin is not None)}
 
 
 @dataclass
@@ -50,10 +45,14 @@ class ReportInputs:
     figures: list[tuple[str, str]] = field(default_factory=list)
     pictures: list[tuple[str, str]] = field(default_factory=list)
     models: list[str] = field(default_factory=list)
-    notes: list[str] = field(default_factory=list)
     appendix_b: AppendixB | None = None
     location: pd.DataFrame | None = None  # the location-observation study, once there
     location_note: str = ""  # why there is no study table, when there is none
+    fidelity: pd.DataFrame | None = None  # the episodes compared with the tables
+    fidelity_episodes: int = 20
+    cells: pd.DataFrame | None = None  # `fidelity_cells` of those episodes
+    fidelity_figure: str = ""  # the z-score heat map
+    timing: pd.DataFrame | None = None  # the timing study, when it ran
 
 
 def report_markdown(inputs: ReportInputs) -> str:
@@ -69,11 +68,10 @@ def report_markdown(inputs: ReportInputs) -> str:
         "dissertation's tables. Per-episode results: `episodes.csv`; sweep: `sweep.csv`.",
         "",
     ]
-    out += [f"- {note}" for note in inputs.notes]
     out += ["", "## Solved models", ""]
     out += _solver_section(inputs.solver)
     out += ["", "## Sample gridworld against the dissertation (tables 4.1 and 4.2)", ""]
-    tables = fnd.load_dissertation_tables()
+    tables = load_dissertation_tables()
     for order in ("random", "arranged"):
         if ((inputs.results["layout"] == "sample") & (inputs.results["order"] == order)).any():
             ours = results_table(inputs.results, "sample", order)
@@ -82,7 +80,11 @@ def report_markdown(inputs: ReportInputs) -> str:
             out.append(
                 side_by_side_markdown(ours, theirs, f"Sample, {order} order vs table {number}")
             )
-    out += ["## Findings of §4.3", ""]
+    out += ["## Fidelity: this reproduction against the dissertation's tables", ""]
+    out += _fidelity_section(inputs, tables)
+    out += ["", "## The timing of a certain robot: D's totals and the last-task race", ""]
+    out += _timing_section(inputs.timing, tables)
+    out += ["", "## Findings of §4.3", ""]
     out += _findings_section(inputs.results, tables)
     out += ["", "## Resets of the ATE robots", ""]
     out += _resets_section(inputs.results)
@@ -167,9 +169,9 @@ def _fmt(value: object) -> str:
 
 def _findings_section(results: pd.DataFrame, tables: pd.DataFrame) -> list[str]:
     """Each finding's verdict on our numbers and on the dissertation's, with the cases."""
-    ours = fnd.summarise_results(results)
+    ours = summarise_results(results)
     pairs = set(zip(ours["layout"], ours["order"], strict=True))
-    theirs_all = fnd.summarise_dissertation(tables)
+    theirs_all = summarise_dissertation(tables)
     keep = [
         (layout, order) in pairs
         for layout, order in zip(theirs_all["layout"], theirs_all["order"], strict=True)
@@ -184,14 +186,14 @@ def _findings_section(results: pd.DataFrame, tables: pd.DataFrame) -> list[str]:
         "|---|---|---|",
     ]
     details = []
-    for finding in fnd.FINDINGS:
+    for finding in FINDINGS:
         a, b = finding.test(ours), finding.test(theirs)
-        lines.append(f"| {finding.claim} | **{fnd.verdict(a)}** | {fnd.verdict(b)} |")
+        lines.append(f"| {finding.claim} | **{verdict(a)}** | {verdict(b)} |")
         theirs_by = {c.where: c for c in b}
         details += [
             f"### {finding.claim}",
             "",
-            f"Ours: **{fnd.verdict(a)}**; dissertation: {fnd.verdict(b)}.",
+            f"Ours: **{verdict(a)}**; dissertation: {verdict(b)}.",
             "",
         ]
         for case in a:
@@ -203,9 +205,164 @@ def _findings_section(results: pd.DataFrame, tables: pd.DataFrame) -> list[str]:
     return [*lines, "", *details]
 
 
+def _fidelity_section(inputs: ReportInputs, tables: pd.DataFrame) -> list[str]:
+    """Every cell's z, the shares within 2 SE, the heat map, the verdicts and the
+    remaining departures with what the evidence shows."""
+    cells = inputs.cells
+    if cells is None or cells.empty:
+        return ["No cell of the dissertation's tables was run."]
+    n = inputs.fidelity_episodes
+    overall = shares(cells).iloc[0]
+    plain = cells[cells["team"].isin(["none", "human"])]
+    inside_plain = int((plain["z"].abs() <= WITHIN).sum())
+    compared = inputs.fidelity if inputs.fidelity is not None else inputs.results
+    verdicts = verdict_pairs(compared, tables)
+    exact = sum(a == b for _, a, b in verdicts)
+    kinds = sum(a.split(" (")[0] == b.split(" (")[0] for _, a, b in verdicts)
+    lines = [
+        "A cell is one mean of tables 4.1–4.12 that the teams' rules decide: every team's "
+        "total time, and every robot team's collisions and robot thinking time. Its z is "
+        "the difference of the means over the standard error of that difference from both "
+        f"sides' σ and episode counts (ours: {n} episodes per configuration; the "
+        "dissertation's: 20), so |z| ≤ 2 is a difference sampling alone explains about 95% "
+        "of the time. `atepomdp reproduce --fidelity-episodes N` reruns the comparison with "
+        "N episodes per configuration (the tables keep theirs), `make fidelity` with 300: "
+        "with more of our episodes a cell that stays outside 2 SE is a departure of the "
+        "rules, not noise. Every cell is in `fidelity.csv`.",
+        "",
+        f"**{int(overall['within'])} of {int(overall['cells'])} cells "
+        f"({overall['share']:.0%}) lie within 2 SE** ({n} episodes); None and Human "
+        f"(geometry alone): {inside_plain} of {len(plain)}. Of the {len(verdicts)} §4.3 "
+        f"findings, the verdict on our numbers is the verdict on the dissertation's own for "
+        f"**{exact}** (the same verdict and the same count of cases) and has the same kind "
+        f"(holds / partly / does not hold) for {kinds}.",
+        "",
+    ]
+    for by, title in (("team", "team"), ("layout", "layout"), ("metric", "metric")):
+        part = shares(cells, by)
+        lines += [f"| {title} | within 2 SE | cells | share |", "|---|---:|---:|---:|"]
+        for key, row in part.iterrows():
+            lines.append(
+                f"| {key} | {int(row['within'])} | {int(row['cells'])} | {row['share']:.0%} |"
+            )
+        lines.append("")
+    if inputs.fidelity_figure:
+        lines += [f"![z-scores of every cell]({inputs.fidelity_figure})", ""]
+    lines += [
+        "### How sure the layouts are",
+        "",
+        "The dissertation's figures are lost; every layout but Sample is reconstructed from "
+        "the tables (the None and Human rows exactly, then every other cell by "
+        "`scripts/fit_layouts.py`; docs/layouts.md has the candidates and their scores).",
+        "",
+    ]
+    for layout in dict.fromkeys(cells["layout"]):
+        lines.append(f"- {layout}: {LAYOUT_CONFIDENCE.get(layout, 'a layout of its own.')}")
+    lines += ["", "### Remaining departures", ""]
+    outside = cells[cells["z"].abs() > WITHIN]
+    covered = pd.Series(False, index=outside.index)
+    for departure in DEPARTURES:
+        mine = outside[departure.covers(outside) & ~covered]
+        covered |= departure.covers(outside)
+        if mine.empty:
+            continue
+        lines += [f"**{departure.title}** ({len(mine)} cells: {_cell_list(mine)}).", ""]
+        lines += [departure.evidence, ""]
+    rest = outside[~covered]
+    if not rest.empty:
+        lines += [f"**Other cells** ({len(rest)}: {_cell_list(rest)}).", "", unexplained(), ""]
+    if outside.empty:
+        lines += ["None: every cell lies within 2 SE.", ""]
+    lines += [
+        "### Every cell",
+        "",
+        "| table | layout | order | cell | ours (mean ± σ) | dissertation (mean ± σ) | z |",
+        "|---|---|---|---|---:|---:|---:|",
+    ]
+    for row in cells.itertuples(index=False):
+        mark = "**" if abs(row.z) > WITHIN else ""
+        lines.append(
+            f"| {row.table} | {row.layout} | {row.order} | "
+            f"{cell_label(row.team, row.belief, row.metric)} | {row.ours:.2f} ± {row.ours_sd:.2f}"
+            f" | {row.theirs:.2f} ± {row.theirs_sd:.2f} | {mark}{z_text(row.z)}{mark} |"
+        )
+    return lines
+
+
+def _cell_list(cells: pd.DataFrame) -> str:
+    """Cells as `4.6 Distance collisions 0.00 vs 1.30 (z −6.5)`, semicolon-separated."""
+    return "; ".join(
+        f"{row.table} {cell_label(row.team, row.belief, row.metric)} {row.ours:.2f} vs "
+        f"{row.theirs:.2f} (z {z_text(row.z)})"
+        for row in cells.itertuples(index=False)
+    )
+
+
+def _timing_section(timing: pd.DataFrame | None, tables: pd.DataFrame) -> list[str]:
+    """The timing study's table beside the dissertation's Sample numbers, and why no
+    timing gives all of them."""
+    if timing is None or timing.empty:
+        return ["Not run (Sample is not among this run's layouts)."]
+    lines = [
+        "When does a robot that acts only with certainty act? The dissertation's D columns "
+        "on Sample have total = robot thinking + robot acting + 1 in both orders "
+        "(19.8 = 7.0 + 11.8 + 1, 19.0 = 6.4 + 11.6 + 1), S's have no such step "
+        "(18.0 = 6.4 + 11.6), and all 40 b_partial D episodes and 20 S episodes split the "
+        "tasks 2/2. Each timing the text allows (`--timing`; `atepomdp.simulation.robots."
+        "ate.TIMINGS`) on the same episodes; *extra* is the mean of total − robot thinking − "
+        "robot acting, *even* the share of 2/2 splits, *20/20* the chance of 20 even "
+        "splits in 20 episodes (even²⁰).",
+        "",
+        "| timing | team | order | thinking | total | extra | even | 20/20 |",
+        "|---|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for row in _dissertation_timing(tables):
+        lines.append(row)
+    for row in timing.itertuples(index=False):
+        lines.append(
+            f"| {row.timing} | {teams.get(row.team).short} {row.belief} | {row.order} | "
+            f"{row.thinking:.2f} ± {row.thinking_sd:.2f} | {row.total:.2f} ± {row.total_sd:.2f} "
+            f"| {row.extra:.2f} | {row.even:.3f} | {row.even**20:.3f} |"
+        )
+    lines += ["", timing_finding(timing)]
+    return lines
+
+
+def _dissertation_timing(tables: pd.DataFrame) -> list[str]:
+    """The dissertation's rows of the timing table (tables 4.1 and 4.2)."""
+    rows = []
+    means = tables[(tables["layout"] == "sample") & (tables["statistic"] == "mean")]
+    sds = tables[(tables["layout"] == "sample") & (tables["statistic"] == "sd")]
+    for team, order in (("ate-d", "random"), ("ate-d", "arranged"), ("ate-s", "random")):
+
+        def value(
+            frame: pd.DataFrame, mate: str, metric: str, team: str = team, order: str = order
+        ) -> float:
+            """One transcribed cell."""
+            chosen = frame[
+                (frame["team"] == team)
+                & (frame["belief"] == "partial")
+                & (frame["order"] == order)
+                & (frame["teammate"] == mate)
+                & (frame["metric"] == metric)
+            ]
+            return float(chosen["value"].iloc[0])
+
+        think, act = value(means, "robot", "thinking"), value(means, "robot", "acting")
+        total = value(means, "", "total_time")
+        even = 1.0 if value(sds, "robot", "tasks") == 0 else float("nan")
+        rows.append(
+            f"| dissertation | {teams.get(team).short} partial | {order} | "
+            f"{think:.2f} ± {value(sds, 'robot', 'thinking'):.2f} | "
+            f"{total:.2f} ± {value(sds, '', 'total_time'):.2f} | {total - think - act:.2f} | "
+            f"{even:.3f} | 20 of 20 |"
+        )
+    return rows
+
+
 def _resets_section(results: pd.DataFrame) -> list[str]:
     """Mean resets per episode of each ATE team (the robot re-initialised its model)."""
-    ate = results[results["team"].isin(["ate-d", "ate-s", *PER_PERSPECTIVE])]
+    ate = results[results["team"].isin([t.name for t in teams.teams(lambda t: t.ate)])]
     if ate.empty:
         return ["No ATE-POMDP team in this run."]
     episodes = ate.drop_duplicates(["layout", "order", "team", "belief", "episode"])
@@ -213,7 +370,8 @@ def _resets_section(results: pd.DataFrame) -> list[str]:
     lines = [
         "A reset: the person was not where the robot's model assumed (an impossible "
         "observation), so the robot loaded the model of the person's true perspective "
-        "(SPEC §7). The full-model teams have no perspective oracle: their reset is an "
+        "(the dissertation's rule). The full-model teams have no perspective oracle: their "
+        "reset is an "
         "observation no modelled behaviour explains, after which they widen their belief "
         "to every perspective. Each of their thinking phases starts from where the person "
         "can be by the robot's own clock and the warnings it caused, so that happens only "
@@ -227,19 +385,12 @@ def _resets_section(results: pd.DataFrame) -> list[str]:
     return lines
 
 
-def _episode_means(results: pd.DataFrame) -> pd.DataFrame:
-    """Mean total time, collisions and resets per team episode, by layout/order/team/belief."""
-    keys = ["layout", "order", "team", "belief"]
-    episodes = results.drop_duplicates([*keys, "episode"])
-    return episodes.groupby(keys, sort=False)[["total_time", "collisions", "resets"]].mean()
-
-
 def _full_models_section(results: pd.DataFrame, solver: pd.DataFrame) -> list[str]:
     """The full-model teams next to their per-perspective twins, then the models' sizes."""
     full = results[results["team"].isin(list(PER_PERSPECTIVE))]
     if full.empty:
         return ["No full-model team in this run."]
-    means = _episode_means(results)
+    means = episode_means(results)
     lines = [
         "ATE-POMDP full (D) and (S) think with one model holding the trajectories of every "
         "perspective, so they never ask where the person is (no perspective oracle); the "
@@ -263,7 +414,7 @@ def _full_models_section(results: pd.DataFrame, solver: pd.DataFrame) -> list[st
             deltas = ["", "", ""]
             if key[2] == team and twin in means.index:
                 deltas = [f"{row[m] - means.loc[twin][m]:+.2f}" for m in means.columns]
-            name = group_label(key[2], "")
+            name = teams.get(str(key[2])).label
             lines.append(
                 f"| {layout} | {order} | {belief} | {name} | {' | '.join(cells)} "
                 f"| {' | '.join(deltas)} |"
@@ -286,7 +437,7 @@ def _model_sizes(solver: pd.DataFrame) -> list[str]:
         f"within a {FULL_EXACT_BUDGET_SECONDS:g} s budget; "
         "larger full models are solved by the grid directly, since on them an exact "
         "epoch begun before the limit runs on to the solver's deadline (tens of seconds "
-        "each) and would push the cold run past its 10 minutes "
+        "each) and would make the cold run many minutes longer "
         "(`scripts/bench_full_models.py` measures their exact solves). The last column "
         "counts the full models exact incprune finished on, and the largest one's outcome.",
         "",
@@ -314,9 +465,9 @@ def _model_sizes(solver: pd.DataFrame) -> list[str]:
     return lines
 
 
-def _int(value: object) -> str:
+def _int(value: Any) -> str:
     """A count cell ('' when missing)."""
-    return "" if pd.isna(value) else str(int(value))  # type: ignore[arg-type]
+    return "" if pd.isna(value) else str(int(value))
 
 
 def _appendix_b_section(result: AppendixB | None) -> list[str]:

@@ -12,24 +12,24 @@ import io
 
 import pandas as pd
 
-from atepomdp.experiment.grid import BELIEF_LABELS, TEAM_LABELS, team_groups
 from atepomdp.experiment.sweep import team_episodes
+from atepomdp.simulation import teams
+from atepomdp.simulation.metrics import METRICS as EPISODE_METRICS
 
-METRICS: tuple[tuple[str, str], ...] = (
-    ("tasks", "Tasks Completed"),
-    ("thinking", "Thinking Time"),
-    ("acting", "Acting Time"),
-    ("total_time", "Total Time"),
-    ("collisions", "Collisions"),
+#: (column, row label) of the dissertation's tables, from the simulation's metrics
+TABLE_METRICS: tuple[tuple[str, str], ...] = tuple(
+    (column, label)
+    for label, column, _ in EPISODE_METRICS
+    if column in ("tasks", "thinking", "acting", "total_time", "collisions")
 )
-TEAM_METRICS = frozenset({"total_time", "collisions"})
-NO_COLLISIONS = frozenset({"none", "human"})  # N/A in the dissertation's tables
+#: the metrics of the whole team, shown once under its first teammate
+TEAM_METRICS = frozenset(column for _, column, per_mate in EPISODE_METRICS if not per_mate)
 STATISTICS: tuple[tuple[str, str], ...] = (("mean", "mean"), ("sd", "σ"))
 
 
 def group_label(team: str, belief: str) -> str:
     """A column group's heading: `ATE-POMDP (D) b_partial`, `Random`."""
-    return f"{TEAM_LABELS[team]} {BELIEF_LABELS[belief]}" if belief else TEAM_LABELS[team]
+    return teams.get(team).group_label(belief)
 
 
 def teammate_label(name: str) -> str:
@@ -52,7 +52,7 @@ def results_table(results: pd.DataFrame, layout: str, order: str) -> pd.DataFram
     present = set(zip(part["team"], part["belief"], strict=True))
     columns: list[tuple[str, str]] = []
     cells: dict[tuple[str, str], list[float]] = {}
-    for team, belief in team_groups(order):
+    for team, belief in teams.groups(order):
         if (team, belief) not in present:
             continue
         runs = part[(part["team"] == team) & (part["belief"] == belief)]
@@ -63,10 +63,12 @@ def results_table(results: pd.DataFrame, layout: str, order: str) -> pd.DataFram
             column = (group_label(team, belief), teammate_label(mate))
             columns.append(column)
             values = []
-            for metric, _ in METRICS:
+            for metric, _ in TABLE_METRICS:
                 for statistic, _ in STATISTICS:
                     if metric in TEAM_METRICS:
-                        if i > 0 or (metric == "collisions" and team in NO_COLLISIONS):
+                        # N/A in the dissertation's tables: a team without a robot
+                        no_robot = not teams.get(team).has_robot
+                        if i > 0 or (metric == "collisions" and no_robot):
                             values.append(float("nan"))
                         else:
                             values.append(_stat(episodes[metric], statistic))
@@ -74,7 +76,7 @@ def results_table(results: pd.DataFrame, layout: str, order: str) -> pd.DataFram
                         values.append(_stat(rows[metric], statistic))
             cells[column] = values
     index = pd.MultiIndex.from_tuples(
-        [(label, stat) for _, label in METRICS for _, stat in STATISTICS],
+        [(label, stat) for _, label in TABLE_METRICS for _, stat in STATISTICS],
         names=["metric", "statistic"],
     )
     table = pd.DataFrame(cells, index=index)
@@ -151,3 +153,26 @@ def to_latex(table: pd.DataFrame, caption: str, label: str) -> str:
     out += [r"\hline", r"\end{tabular}", rf"\caption{{{_tex(caption)}}}", rf"\label{{{label}}}"]
     out.append(r"\end{table}")
     return "\n".join(out) + "\n"
+
+
+def side_by_side_markdown(ours: pd.DataFrame, theirs: pd.DataFrame, title: str) -> str:
+    """A Markdown table of our numbers with the dissertation's in parentheses: `ours (theirs)`."""
+    columns = [c for c in ours.columns if c in theirs.columns]
+    head = ["Metric", ""] + [f"{team}<br>{mate}" for team, mate in columns]
+    lines = [
+        f"**{title}** — ours (dissertation)",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|---|---|" + "---:|" * len(columns),
+    ]
+    for metric, stat in ours.index:
+        cells = []
+        for column in columns:
+            a, b = ours.loc[(metric, stat), column], theirs.loc[(metric, stat), column]
+            if pd.isna(a) and pd.isna(b):
+                first = next(m for t, m in columns if t == column[0])
+                cells.append("" if column[1] != first else "N/A")
+            else:
+                cells.append(f"{_cell(a)} ({_cell(b)})")
+        lines.append("| " + " | ".join([metric if stat == "mean" else "", stat, *cells]) + " |")
+    return "\n".join(lines) + "\n"

@@ -1,31 +1,40 @@
-"""Studies over the HRC simulation that `reproduce` and the scripts share (issue 6).
+"""Studies over the HRC simulation that `reproduce` and the scripts share.
 
 `location_study` measures what location observations (the person's (move, cell) instead
 of the move alone) do, per layout, to the ATE-POMDP (D) robot under ``b_partial`` and
 ``b_full`` and to the full-model robot ``ate-d-full``: its thinking time, how often its
 indications name the person's true task (from the world's events: the task the person
 was on when the robot indicated, see `true_task`), collisions, resets, total time, and
-the sizes and solve times of the models its policy bank solved.
+the sizes and solve times of the models its policy bank solved. `timing_study` compares
+the robot timings (`atepomdp.simulation.robots.ate.TIMINGS`) on Sample's b_partial ATE
+tables: thinking time, total time, the steps that are neither, and how often the robot
+does half the tasks.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
 from atepomdp import layouts
+from atepomdp.ate.bank import bank_for
+from atepomdp.ate.model import AteModel
+from atepomdp.ate.planning import Cache, solver_for
 from atepomdp.behaviours import learn_behaviours
-from atepomdp.simulation.hrc import FULL_TEAMS, bank_name, simulate
-from atepomdp.simulation.policies import bank_for, solver_for
-from atepomdp.simulation.teammates import AteRobot, Teammate
+from atepomdp.pomdp.protocols import PolicyBank
+from atepomdp.simulation import teams
+from atepomdp.simulation.loop import SimulationConfig, simulate
+from atepomdp.simulation.robots import BeliefRobot
+from atepomdp.simulation.robots.ate import TIMINGS
+from atepomdp.simulation.teammate import Teammate
 from atepomdp.simulation.world import World
 from atepomdp.solver.pomdpsolve import Solution
 
 #: every shipped layout, in the dissertation's order
-LAYOUTS: tuple[str, ...] = ("sample", "5x5a", "5x5b", "5x5c", "6x6", "7x7", "two-starts")
+LAYOUTS: tuple[str, ...] = tuple(layouts.names())
 #: (team, belief) pairs the location study compares
 LOCATION_CONFIGURATIONS: tuple[tuple[str, str], ...] = (
     ("ate-d", "partial"),
@@ -85,7 +94,7 @@ class IndicationTally:
     def __call__(self, episode: int, world: World, team: list[Teammate]) -> None:
         """`simulate`'s ``after_episode`` hook: judge every indication of its ATE robot."""
         for robot in team:
-            if not isinstance(robot, AteRobot):
+            if not isinstance(robot, BeliefRobot):
                 continue
             for t, _task, inferred, _mass, seen in robot.indications:
                 truth = true_task(world, self.person, t)
@@ -104,10 +113,15 @@ class SolveLog:
 
     rows: list[tuple[int, int, float]] = field(default_factory=list)
 
-    def __call__(self, model: object, solution: Solution) -> None:
-        """The ``record`` hook of `policies.solver_for`."""
-        pomdp = model.pomdp  # type: ignore[attr-defined]
+    def __call__(self, model: AteModel, solution: Solution) -> None:
+        """The ``record`` hook of `atepomdp.ate.planning.solver_for`."""
+        pomdp = model.pomdp
         self.rows.append((pomdp.n_states, len(pomdp.observations), solution.wall_time))
+
+
+def _always(bank: PolicyBank[AteModel]) -> Callable[[str], PolicyBank[AteModel]]:
+    """The ``policies`` of `simulate` that answers every name with ``bank``."""
+    return lambda _name: bank
 
 
 def location_study(
@@ -117,7 +131,7 @@ def location_study(
     order: str = "random",
     configurations: Iterable[tuple[str, str]] = LOCATION_CONFIGURATIONS,
     method: str = "auto",
-    cache: object = True,
+    cache: Cache = True,
     binary: str | None = None,
 ) -> pd.DataFrame:
     """One row per layout, (team, belief) and location observations off / on.
@@ -135,30 +149,32 @@ def location_study(
         layout = layouts.load(name)
         behaviours = learn_behaviours(layout)
         for location in (False, True):
-            banks: dict[str, tuple[object, SolveLog]] = {}
+            banks: dict[str, tuple[PolicyBank[AteModel], SolveLog]] = {}
             for team, _belief in configurations:
                 if team in banks:
                     continue
                 log = SolveLog()
                 solve = solver_for(method, cache=cache, binary=binary, record=log)
-                variant = "S" if team.startswith("ate-s") else "D"
-                name = bank_name(variant, team in FULL_TEAMS, location)
+                name = teams.get(team).bank_name(location)
                 banks[team] = (bank_for(behaviours, name, solve=solve), log)
             frames = {}
             tallies = {}
             for team, belief in configurations:
                 bank = banks[team][0]
                 tally = IndicationTally()
-                frames[(team, belief)] = simulate(
-                    layout,
+                config = SimulationConfig(
                     team=team,
                     belief=belief,
                     order=order,
                     episodes=episodes,
                     seed=seed,
-                    behaviours=behaviours,
-                    policies=lambda _name, bank=bank: bank,
                     location_observations=location,
+                )
+                frames[(team, belief)] = simulate(
+                    layout,
+                    config,
+                    behaviours=behaviours,
+                    policies=_always(bank),
                     after_episode=tally,
                 )
                 tallies[(team, belief)] = tally
@@ -193,3 +209,77 @@ def location_study(
                     }
                 )
     return pd.DataFrame(rows, columns=list(LOCATION_COLUMNS))
+
+
+#: the (team, belief, order) runs of the timing study: Sample's b_partial ATE tables
+TIMING_RUNS: tuple[tuple[str, str, str], ...] = (
+    ("ate-d", "partial", "random"),
+    ("ate-d", "partial", "arranged"),
+    ("ate-s", "partial", "random"),
+)
+TIMING_COLUMNS: tuple[str, ...] = (
+    "timing",
+    "team",
+    "belief",
+    "order",
+    "episodes",
+    "thinking",
+    "thinking_sd",
+    "total",
+    "total_sd",
+    "extra",
+    "even",
+)
+
+
+def timing_study(
+    episodes: int = 400,
+    seed: int = 0,
+    layout: str = "sample",
+    timings: Iterable[str] = TIMINGS,
+    policies: Callable[[str], PolicyBank[AteModel]] | None = None,
+) -> pd.DataFrame:
+    """What each robot timing does to Sample's b_partial ATE teams: one row per timing
+    and run of `TIMING_RUNS`.
+
+    ``thinking`` and ``total`` are the robot's mean thinking time and the mean total time
+    (with σ), ``extra`` the mean of total − robot thinking − robot acting (the steps the
+    robot spends neither thinking nor acting: 1.0 in the dissertation's D columns), and
+    ``even`` the share of episodes the robot and the person split 2/2 (all 40 in the
+    dissertation's tables 4.1 and 4.2).
+    """
+    chosen = layouts.load(layout)
+    behaviours = learn_behaviours(chosen)
+    banks: dict[str, PolicyBank[AteModel]] = {}
+
+    def bank(name: str) -> PolicyBank[AteModel]:
+        """One bank per name for every timing (given, or solved through the cache)."""
+        if name not in banks:
+            banks[name] = policies(name) if policies is not None else bank_for(behaviours, name)
+        return banks[name]
+
+    rows = []
+    for timing in timings:
+        for team, belief, order in TIMING_RUNS:
+            config = SimulationConfig(
+                team=team, belief=belief, order=order, episodes=episodes, seed=seed, timing=timing
+            )
+            frame = simulate(chosen, config, behaviours=behaviours, policies=bank)
+            robot = frame[frame["role"] == "robot"]
+            extra = robot["total_time"] - robot["thinking"] - robot["acting"]
+            rows.append(
+                {
+                    "timing": timing,
+                    "team": team,
+                    "belief": belief,
+                    "order": order,
+                    "episodes": episodes,
+                    "thinking": float(robot["thinking"].mean()),
+                    "thinking_sd": float(robot["thinking"].std(ddof=0)),
+                    "total": float(robot["total_time"].mean()),
+                    "total_sd": float(robot["total_time"].std(ddof=0)),
+                    "extra": float(extra.mean()),
+                    "even": float((robot["tasks"] * 2 == len(chosen.tasks)).mean()),
+                }
+            )
+    return pd.DataFrame(rows, columns=list(TIMING_COLUMNS))

@@ -1,126 +1,65 @@
 """The solver object: pomdp-solve's options as a value, `solve` the one verb that runs it.
 
 `PomdpSolve(method="incprune", horizon=8).solve(model_or_path) -> Solution`, as in
-POMDPs.jl. Every run happens in a fresh temporary folder with short file names (`m.POMDP`,
-`out.alpha`, ...), which is removed afterwards, so nothing lands in the caller's folder and
-long or odd paths never reach the C program. The binary is the vendored build unless
-`binary=` or `ATEPOMDP_POMDP_SOLVE` names another; the original pomdp-solve 5.x works too:
-it ignores options it does not know and exits 0 on some failures, so success is judged by
-the `.alpha` it leaves, and the one option it lacks (`-fg_beliefs`) is refused up front;
-`-time_limit_output none` (ours too) is passed only to a binary whose -h lists it.
+POMDPs.jl. Every run happens in a fresh scratch folder (`process`), so nothing lands in
+the caller's folder. The binary (`binary`) is the vendored build unless `binary=` or
+`ATEPOMDP_POMDP_SOLVE` names another; the original pomdp-solve 5.x works too: it ignores
+options it does not know and exits 0 on some failures, so success is judged by the
+`.alpha` it leaves, and the one option it lacks (`-fg_beliefs`) is refused up front;
+`-time_limit_output none` (ours too) is passed only to a binary whose -h lists it. The
+options are checked and written by `options`, solutions kept by `cache`.
 """
 
 from __future__ import annotations
 
 import hashlib
-import math
 import os
 import re
-import shutil
-import signal
-import subprocess
-import tempfile
-import threading
-import time
 import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from atepomdp.errors import AtepomdpError
-from atepomdp.policy import AlphaVectorPolicy, PolicyGraph, PolicyTree
-from atepomdp.solver.files import (
+from atepomdp import _io
+from atepomdp.errors import (
+    AtepomdpError,
+    EndlessSolveWarning,
+    SolverError,
+    SolverFileError,
+    SolverOptionError,
+    SolverTimeLimit,
+)
+from atepomdp.formats.alpha import format_alpha, parse_alpha
+from atepomdp.formats.pg import parse_pg
+from atepomdp.formats.pomdp_read import read_pomdp
+from atepomdp.formats.pomdp_write import format_pomdp
+from atepomdp.pomdp.model import TabularPOMDP
+from atepomdp.pomdp.policy import (
+    AlphaVectorPolicy,
     AlphaVectors,
+    PolicyGraph,
     PolicyGraphFile,
-    format_alpha,
-    read_alpha,
-    read_pg,
-    write_atomic,
+    PolicyTree,
 )
-
-if TYPE_CHECKING:
-    from atepomdp.model import TabularPOMDP
-    from atepomdp.solver.cache import SolutionCache
-
-ENV_BINARY = "ATEPOMDP_POMDP_SOLVE"
-VENDORED_BINARY = (
-    Path(__file__).resolve().parents[2] / "vendor" / "pomdp-solve" / "build" / "pomdp-solve"
+from atepomdp.solver import options as opts
+from atepomdp.solver.binary import (
+    KNOWN_METHODS,
+    METHODS,
+    find_binary,
+    has_option,
+    implemented_methods,
 )
+from atepomdp.solver.cache import SolutionCache
+from atepomdp.solver.options import BELIEFS_NAME, MODEL_NAME, PREFIX, TERMINAL_NAME
+from atepomdp.solver.process import EpochStat, SolverProcess, parse_epochs, scratch_folder
 
-#: pomdp-solve 5.5's methods: what `PomdpSolve` accepts; a binary may implement fewer
-KNOWN_METHODS = ("incprune", "enum", "witness", "twopass", "linsup", "grid", "mcgs")
-#: the methods the vendored build implements (a test holds this to its `-h`)
-METHODS = ("incprune", "enum", "grid")
-STOP_CRITERIA = ("exact", "weak", "bellman")
-FG_TYPES = ("simplex", "pairwise", "search", "initial")
-
-# file names inside the run folder: short, fixed, free of anything the C side could trip on
-MODEL_NAME = "m.POMDP"
-PREFIX = "out"
-TERMINAL_NAME = "t.alpha"
-BELIEFS_NAME = "b.belief"
-
-# a run with -time_limit that has not ended this long after the limit gets SIGINT (which
-# makes pomdp-solve finish its epoch and write the files), then is killed
-GRACE_FACTOR = 1.0
-GRACE_SECONDS = 30.0
-
-_EPOCH = re.compile(r"Epoch:\s*(\d+)\.\.\.")
-_VECTORS = re.compile(
-    r"(\d+) vectors in\s+([0-9.]+) secs\.(?:\s*\(([0-9.]+) total\))?(?:\s*\(err=([^)]*)\))?"
-)
 _TIME_LIMIT = re.compile(r"time limit", re.IGNORECASE)  # not the header's `time_limit = 0`
-_HAS_FG_BELIEFS = re.compile(r"(?<![\w-])-fg_beliefs\b")  # in the binary's -h text
-_HAS_TIME_LIMIT_OUTPUT = re.compile(r"(?<![\w-])-time_limit_output\b")  # the same
 _CONVERGED = re.compile(r"\bconverged\b", re.IGNORECASE)
 # the vendored binary's word for a set that is its own successor (its .pg is a graph)
 _STOPPED_CHANGING = re.compile(r"stopped changing", re.IGNORECASE)
-_METHOD_LINE = re.compile(r"(?<![\w-])-method\b[^\n]*")  # the -h line that lists methods
-
-
-class SolverError(AtepomdpError):
-    """pomdp-solve is missing, refused its input, or failed; carries what it said."""
-
-    def __init__(
-        self, message: str, *, returncode: int | None = None, stdout: str = "", stderr: str = ""
-    ) -> None:
-        self.returncode = returncode
-        self.stdout = stdout
-        self.stderr = stderr
-        super().__init__(message)
-
-
-class SolverOptionError(SolverError):
-    """An option pomdp-solve would not accept (unknown name, bad value)."""
-
-
-class EndlessSolveWarning(UserWarning):
-    """A solve that may never stop (discount 1 and no horizon)."""
-
-
-class SolverTimeLimit(SolverError):
-    """The run stopped at its time limit and the caller did not want the partial result
-    (``solve(..., keep_time_limited=False)``): its files were not read. ``wall_time``: how
-    long the run took."""
-
-    def __init__(
-        self, message: str, *, wall_time: float, stdout: str = "", stderr: str = ""
-    ) -> None:
-        self.wall_time = wall_time
-        super().__init__(message, returncode=0, stdout=stdout, stderr=stderr)
-
-
-@dataclass(frozen=True)
-class EpochStat:
-    """One `Epoch: N...V vectors in T secs.` line of the solver's progress."""
-
-    epoch: int
-    vectors: int
-    seconds: float
-    error: float | None = None  # the `(err=…)` the original prints; inf while unbounded
 
 
 @dataclass
@@ -161,7 +100,7 @@ class Solution:
         for suffix in ("alpha", "pg"):
             if suffix in self.files:
                 path = Path(f"{os.fspath(prefix)}.{suffix}")
-                write_atomic(path, self.files[suffix])
+                _io.write_text(path, self.files[suffix])
                 written.append(path)
         return written
 
@@ -177,229 +116,6 @@ def check_output_prefix(prefix: str | os.PathLike[str]) -> Path:
     if not os.access(folder, os.W_OK | os.X_OK):
         raise AtepomdpError(f"cannot write {prefix}.alpha: the folder {folder} is not writable")
     return folder
-
-
-def find_binary(binary: str | os.PathLike[str] | None = None) -> Path:
-    """The pomdp-solve to run: `binary` (a path or a name on PATH), else $ATEPOMDP_POMDP_SOLVE,
-    else the vendored build; SolverError saying how to get one when it is not there."""
-    if binary is not None:
-        source, candidate = "the given binary", os.fspath(binary)
-    elif os.environ.get(ENV_BINARY):
-        source, candidate = f"${ENV_BINARY}", os.environ[ENV_BINARY]
-    else:
-        source, candidate = "the vendored build", os.fspath(VENDORED_BINARY)
-    path = Path(candidate).expanduser()
-    if os.sep not in candidate and not path.is_file():
-        found = shutil.which(candidate)
-        path = Path(found) if found else path
-    if not path.is_file():
-        hint = (
-            "build it with `make solver`"
-            if source == "the vendored build"
-            else f"or unset {ENV_BINARY} to use the vendored build"
-        )
-        raise SolverError(f"pomdp-solve not found: {source} {candidate} does not exist ({hint})")
-    if not os.access(path, os.X_OK):
-        raise SolverError(f"pomdp-solve at {path} is not executable")
-    return path.resolve()
-
-
-_HELP_CACHE: dict[tuple[str, int, int], str] = {}
-
-
-def binary_help(binary: Path) -> str:
-    """The binary's `-h` text (both stdout and stderr), memoised per file version."""
-    st = binary.stat()
-    key = (str(binary), st.st_mtime_ns, st.st_size)
-    if key not in _HELP_CACHE:
-        # in a scratch folder: the original may leave files where it runs
-        with tempfile.TemporaryDirectory(prefix="atepomdp-help-") as folder:
-            try:
-                done = subprocess.run(
-                    [str(binary), "-h"],
-                    capture_output=True,
-                    text=True,
-                    timeout=30,
-                    cwd=folder,
-                    stdin=subprocess.DEVNULL,
-                    errors="replace",
-                )
-            except (OSError, subprocess.TimeoutExpired) as exc:
-                raise SolverError(f"could not run {binary} -h: {exc}") from None
-        _HELP_CACHE[key] = done.stdout + done.stderr
-    return _HELP_CACHE[key]
-
-
-def implemented_methods(binary: Path) -> tuple[str, ...]:
-    """The methods a binary implements, as the `-method` line of its -h lists them; all of
-    pomdp-solve's when the line names none (a help text laid out differently)."""
-    line = _METHOD_LINE.search(binary_help(binary))
-    words = set(re.findall(r"[a-z]+", line.group(0))) if line else set()
-    offered = tuple(m for m in KNOWN_METHODS if m in words)
-    return offered or KNOWN_METHODS
-
-
-def _number(
-    name: str,
-    value: Any,
-    *,
-    low: float | None = None,
-    high: float | None = None,
-    strict_low: bool = False,
-) -> float:
-    """A float option within bounds, or a SolverOptionError naming it."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise SolverOptionError(f"option {name!r}: expected a number, got {value!r}") from None
-    if math.isnan(number) or math.isinf(number):
-        raise SolverOptionError(f"option {name!r}: expected a finite number, got {value!r}")
-    if low is not None and (number < low or (strict_low and number == low)):
-        sign = ">" if strict_low else ">="
-        raise SolverOptionError(f"option {name!r}: must be {sign} {low}, got {value!r}")
-    if high is not None and number > high:
-        raise SolverOptionError(f"option {name!r}: must be <= {high}, got {value!r}")
-    return number
-
-
-def _integer(name: str, value: Any, low: int) -> int:
-    """An integer option >= low, or a SolverOptionError naming it."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise SolverOptionError(f"option {name!r}: expected an integer, got {value!r}")
-    if value < low:
-        raise SolverOptionError(f"option {name!r}: must be >= {low}, got {value!r}")
-    return int(value)
-
-
-def _choice(name: str, value: Any, choices: Sequence[str]) -> str:
-    """One of the accepted words, or a SolverOptionError listing them."""
-    if value not in choices:
-        raise SolverOptionError(f"option {name!r}: {value!r} is not one of {', '.join(choices)}")
-    return str(value)
-
-
-def _flag(name: str, value: Any) -> bool:
-    """A boolean option (pomdp-solve's `true` / `false`)."""
-    if not isinstance(value, (bool, np.bool_)):
-        raise SolverOptionError(f"option {name!r}: expected True or False, got {value!r}")
-    return bool(value)
-
-
-def _terminal(name: str, value: Any) -> AlphaVectors | Path:
-    """Terminal values: an AlphaVectors, an array of |S| values (one vector) or of
-    (K, |S|) values (K vectors), or the path of an existing `.alpha` file."""
-    if isinstance(value, AlphaVectors):
-        return value
-    if not isinstance(value, (str, os.PathLike)):
-        try:
-            vectors = np.array(value, dtype=float, ndmin=2)
-        except (TypeError, ValueError):
-            raise SolverOptionError(
-                f"option {name!r}: expected an .alpha path, AlphaVectors or an array of "
-                f"values, got {type(value).__name__}"
-            ) from None
-        if vectors.ndim != 2 or vectors.size == 0 or not np.isfinite(vectors).all():
-            raise SolverOptionError(
-                f"option {name!r}: expected |S| finite values or a (K, |S|) array of them, "
-                f"got shape {np.shape(value)}"
-            )
-        return AlphaVectors(np.zeros(vectors.shape[0], dtype=int), vectors)
-    path = Path(os.fspath(value))
-    if not path.is_file():
-        raise SolverOptionError(f"option {name!r}: no such file {path}")
-    return path
-
-
-def _beliefs(name: str, value: Any) -> np.ndarray:
-    """Belief points (N, S): finite, non-negative, each summing to 1."""
-    try:
-        beliefs = np.array(value, dtype=float, ndmin=2)
-    except (TypeError, ValueError):
-        raise SolverOptionError(f"option {name!r}: expected an array of beliefs") from None
-    if beliefs.ndim != 2 or beliefs.shape[0] == 0:
-        raise SolverOptionError(
-            f"option {name!r}: expected an (N, S) array of beliefs, got shape {beliefs.shape}"
-        )
-    if not np.isfinite(beliefs).all() or (beliefs < 0).any():
-        raise SolverOptionError(f"option {name!r}: beliefs must be finite and non-negative")
-    bad = np.flatnonzero(np.abs(beliefs.sum(axis=1) - 1.0) > 1e-9)
-    if bad.size:
-        raise SolverOptionError(
-            f"option {name!r}: belief {int(bad[0])} sums to {beliefs[bad[0]].sum():.12g}, not 1"
-        )
-    beliefs.setflags(write=False)
-    return beliefs
-
-
-# option name -> (validator, how it goes on the command line)
-_OPTIONS: dict[str, Callable[[str, Any], Any]] = {
-    "discount": lambda n, v: _number(n, v, low=0.0, high=1.0),
-    "epsilon": lambda n, v: _number(n, v, low=0.0),
-    "stop_delta": lambda n, v: _number(n, v, low=0.0),
-    "stop_criteria": lambda n, v: _choice(n, v, STOP_CRITERIA),
-    "time_limit": lambda n, v: _number(n, v, low=0.0, strict_low=True),
-    "save_all": _flag,
-    "prune_epsilon": lambda n, v: _number(n, v, low=0.0),
-    "lp_epsilon": lambda n, v: _number(n, v, low=0.0),
-    "terminal_values": _terminal,
-    "fg_type": lambda n, v: _choice(n, v, FG_TYPES),
-    "fg_points": lambda n, v: _integer(n, v, 1),
-    "fg_beliefs": _beliefs,
-}
-OPTION_NAMES = tuple(_OPTIONS)
-
-
-def _format_number(value: float) -> str:
-    """A number as pomdp-solve's option parser reads it (integers without a point)."""
-    return str(int(value)) if float(value).is_integer() else repr(float(value))
-
-
-def format_beliefs(beliefs: np.ndarray) -> str:
-    """The `-fg_beliefs` file: one belief per line, |S| numbers separated by spaces."""
-    return "".join(" ".join(f"{v:.17g}" for v in row) + "\n" for row in beliefs)
-
-
-def parse_epochs(lines: Sequence[str]) -> list[EpochStat]:
-    """Per-epoch stats from pomdp-solve's stdout (the grid method splits an epoch's line)."""
-    parser = _EpochParser()
-    for line in lines:
-        parser.feed(line)
-    return parser.stats
-
-
-class _EpochParser:
-    """Incremental reader of `Epoch: N...` / `V vectors in T secs.` pairs."""
-
-    def __init__(self) -> None:
-        self.stats: list[EpochStat] = []
-        self._epoch: int | None = None
-
-    def feed(self, line: str) -> EpochStat | None:
-        """Read one stdout line; returns the epoch it completes, if any."""
-        found = None
-        for match in _EPOCH.finditer(line):
-            self._epoch = int(match.group(1))
-        start = line.rfind("...")  # the count follows the epoch header on the same line
-        vectors = _VECTORS.search(line, start + 3 if start >= 0 else 0)
-        if vectors and self._epoch is not None:
-            error = vectors.group(4)
-            found = EpochStat(
-                self._epoch,
-                int(vectors.group(1)),
-                float(vectors.group(2)),
-                _parse_error(error) if error is not None else None,
-            )
-            self.stats.append(found)
-            self._epoch = None
-        return found
-
-
-def _parse_error(text: str) -> float | None:
-    """The `err=` field: a number, `inf`, or None when unreadable."""
-    try:
-        return float(text)
-    except ValueError:
-        return None
 
 
 class PomdpSolve:
@@ -433,19 +149,15 @@ class PomdpSolve:
         controller: bool = True,
         **options: Any,
     ) -> None:
-        self.method = _choice("method", method, KNOWN_METHODS)
-        self.controller = _flag("controller", controller)
-        self.horizon = None if horizon is None else _integer("horizon", horizon, 1)
+        self.method = opts.choice("method", method, KNOWN_METHODS)
+        self.controller = opts.flag("controller", controller)
+        self.horizon = None if horizon is None else opts.integer("horizon", horizon, 1)
         self.binary = binary
-        unknown = sorted(set(options) - set(_OPTIONS))
+        unknown = sorted(set(options) - set(opts.OPTION_NAMES))
         if unknown:
-            raise SolverOptionError(
-                f"unknown pomdp-solve option {unknown[0]!r}; accepted: {', '.join(OPTION_NAMES)}"
-            )
+            opts.validate(unknown[0], None)  # raises: names the option and the accepted ones
         self.options: dict[str, Any] = {
-            name: _OPTIONS[name](name, value)
-            for name, value in options.items()
-            if value is not None
+            name: opts.validate(name, value) for name, value in options.items() if value is not None
         }
         self.cache = _resolve_cache(cache)
 
@@ -475,21 +187,7 @@ class PomdpSolve:
 
     def arguments(self) -> list[str]:
         """The command line after the binary (files named as inside the run folder)."""
-        args = ["-pomdp", MODEL_NAME, "-o", PREFIX, "-method", self.method]
-        if self.horizon is not None:
-            args += ["-horizon", str(self.horizon)]
-        for name, value in self._run_options().items():
-            if name == "terminal_values":
-                args += ["-terminal_values", TERMINAL_NAME]
-            elif name == "fg_beliefs":
-                args += ["-fg_beliefs", BELIEFS_NAME]
-            elif isinstance(value, bool):
-                args += [f"-{name}", "true" if value else "false"]
-            elif isinstance(value, float):
-                args += [f"-{name}", _format_number(value)]
-            else:
-                args += [f"-{name}", str(value)]
-        return args
+        return opts.arguments(self.method, self.horizon, self._run_options())
 
     def solve(
         self,
@@ -497,20 +195,26 @@ class PomdpSolve:
         progress: Callable[[EpochStat], None] | None = None,
         keep_time_limited: bool = True,
     ) -> Solution:
-        """Solve a TabularPOMDP or a `.POMDP` file; `progress` is called after each epoch.
+        """Solve a TabularPOMDP or a `.POMDP` file (or fetch the solution from the cache).
 
-        ``keep_time_limited=False``: a run stopped by its time limit raises
-        `SolverTimeLimit` instead of reading its last finished epoch, which for a large
-        exact set can be a gigabyte of text nobody will use; a binary that has
-        `-time_limit_output` (ours) is told not to write it at all.
+        Args:
+            model: the model, or the path of its `.POMDP` file.
+            progress: called with each finished epoch's `EpochStat`.
+            keep_time_limited: False: a run stopped by its time limit raises
+                `SolverTimeLimit` instead of reading its last finished epoch, which for a
+                large exact set can be a gigabyte of text nobody will use; a binary that
+                has `-time_limit_output` (ours) is told not to write it at all.
+
+        Returns:
+            The `Solution`: policy, controller, epochs and how the run went.
         """
         binary = find_binary(self.binary)
         self._check_method(binary)
-        text, display, names, discount = _model_input(model)
+        text, display, names, tabular = _model_input(model)
         if "fg_beliefs" in self.options:
             self._check_beliefs(binary, names["states"])
         self._check_terminal(names["states"])
-        self._warn_if_endless(discount)
+        self._warn_if_endless(tabular)
         inputs = {MODEL_NAME: text}
         inputs.update(self._extra_inputs())
         key = None
@@ -518,9 +222,14 @@ class PomdpSolve:
             key = self.cache.key(text, self._key_options(inputs), binary)
             entry = self.cache.get(key)
             if entry is not None:
-                return self._solution(entry.files, entry.meta, names, str(binary), cached=True)
+                try:
+                    return self._solution(
+                        entry.files, entry.meta, names, str(binary), cached=True, display=display
+                    )
+                except (SolverError, SolverFileError, KeyError, TypeError, ValueError) as exc:
+                    self.cache.warn_damaged(key, f"its solution cannot be used: {exc}")
         files, meta = self._run(binary, inputs, display, progress, keep_time_limited)
-        solution = self._solution(files, meta, names, str(binary), cached=False)
+        solution = self._solution(files, meta, names, str(binary), cached=False, display=display)
         if key is not None and self.cache is not None and not solution.time_limited:
             self.cache.put(key, files, meta)
         return solution
@@ -546,14 +255,14 @@ class PomdpSolve:
                 f"model of {len(states)} states"
             )
 
-    def _warn_if_endless(self, file_discount: float) -> None:
-        """Discount 1 without a horizon stops only if the values stop changing exactly."""
-        discount = self.options.get("discount", file_discount)
-        if self.horizon is None and float(discount) >= 1.0:
+    def _warn_if_endless(self, model: TabularPOMDP) -> None:
+        """Discount 1 without a horizon stops only if the values stop changing exactly,
+        which needs states that pay nothing and cannot be left; warn when there are none."""
+        discount = self.options.get("discount", model.discount)
+        if self.horizon is None and float(discount) >= 1.0 and not _has_zero_closed_set(model):
             warnings.warn(
-                "discount 1 without a horizon: value iteration stops only if the value "
-                "function stops changing exactly (an absorbing end state with zero reward); "
-                "otherwise it runs until stopped. Give a horizon or a time limit.",
+                "discount 1 without a horizon, and no states that pay nothing and cannot be "
+                "left: value iteration may never stop. Give a horizon or a time limit.",
                 EndlessSolveWarning,
                 stacklevel=3,
             )
@@ -566,7 +275,7 @@ class PomdpSolve:
                 f"option 'fg_beliefs': beliefs have {beliefs.shape[1]} "
                 f"entries, the model has {len(states)} states"
             )
-        if not _HAS_FG_BELIEFS.search(binary_help(binary)):
+        if not has_option(binary, "fg_beliefs"):
             raise SolverOptionError(
                 f"option 'fg_beliefs' is an atepomdp extension that {binary} does not have "
                 "(the original pomdp-solve ignores it silently); use the vendored solver"
@@ -576,7 +285,7 @@ class PomdpSolve:
     def _discard_time_limited(binary: Path) -> list[str]:
         """`-time_limit_output none` when the binary lists it in its -h (ours does, the
         original lacks it): a time-limited run then writes no files nobody will read."""
-        if _HAS_TIME_LIMIT_OUTPUT.search(binary_help(binary)):
+        if has_option(binary, "time_limit_output"):
             return ["-time_limit_output", "none"]
         return []
 
@@ -589,7 +298,7 @@ class PomdpSolve:
         elif terminal is not None:
             extra[TERMINAL_NAME] = Path(terminal).read_text()
         if "fg_beliefs" in self.options:
-            extra[BELIEFS_NAME] = format_beliefs(self.options["fg_beliefs"])
+            extra[BELIEFS_NAME] = opts.format_beliefs(self.options["fg_beliefs"])
         return extra
 
     def _key_options(self, inputs: Mapping[str, str]) -> dict[str, Any]:
@@ -616,17 +325,14 @@ class PomdpSolve:
         display: str,
         progress: Callable[[EpochStat], None] | None,
         keep_time_limited: bool = True,
-    ) -> tuple[dict[str, str], dict]:
+    ) -> tuple[dict[str, str], dict[str, Any]]:
         """Run the binary in a temporary folder; the output files' text and the run's facts
         (`SolverTimeLimit` for a time-limited run the caller does not keep)."""
         args = self.arguments()
         if not keep_time_limited and "time_limit" in self.options:
             args += self._discard_time_limited(binary)
-        with tempfile.TemporaryDirectory(prefix="atepomdp-solve-") as folder:
-            work = Path(folder)
-            for name, content in inputs.items():
-                (work / name).write_text(content)
-            run = _Run(binary, args, work, progress, self.options.get("time_limit"))
+        with scratch_folder(inputs) as work:
+            run = SolverProcess(binary, args, work, progress, self.options.get("time_limit"))
             run.wait()
             stdout, stderr = "".join(run.lines), run.stderr()
             facts = {
@@ -657,7 +363,9 @@ class PomdpSolve:
             alpha_path = work / f"{PREFIX}.alpha"
             if run.returncode != 0 or not alpha_path.is_file():
                 raise SolverError(
-                    _failure_message(run.returncode, stdout, stderr, display, alpha_path.is_file()),
+                    _failure_message(
+                        run.returncode, stdout, stderr, display, alpha_path.is_file(), work
+                    ),
                     returncode=run.returncode,
                     stdout=stdout,
                     stderr=stderr,
@@ -687,15 +395,16 @@ class PomdpSolve:
         names: Mapping[str, list[str]],
         binary: str,
         cached: bool,
+        display: str = "<model>",
     ) -> Solution:
-        """Build a Solution from the solver's output files and the run's facts."""
-        with tempfile.TemporaryDirectory(prefix="atepomdp-read-") as folder:
-            work = Path(folder)
-            parsed: dict[str, Any] = {}
-            for name, text in files.items():
-                (work / f"{PREFIX}.{name}").write_text(text)
-                reader = read_pg if name.startswith("pg") else read_alpha
-                parsed[name] = reader(work / f"{PREFIX}.{name}")
+        """Build a Solution from the solver's output files and the run's facts; a file that
+        does not read is named by what it is (`display`: the model), not by its name in
+        the run's scratch folder."""
+        parsed: dict[str, Any] = {}
+        for name, text in files.items():
+            reader = parse_pg if name.startswith("pg") else parse_alpha
+            origin = "the cached" if cached else "pomdp-solve's"
+            parsed[name] = reader(text, source=f"{origin} .{name} of {display}")
         alpha: AlphaVectors = parsed["alpha"]
         if alpha.n_states != len(names["states"]):
             raise SolverError(
@@ -753,93 +462,6 @@ class PomdpSolve:
         )
 
 
-class _Run:
-    """One pomdp-solve process: stdout read line by line (for progress), stderr to a file,
-    and the deadline of a time-limited run enforced with SIGINT, then SIGKILL."""
-
-    def __init__(
-        self,
-        binary: Path,
-        args: list[str],
-        work: Path,
-        progress: Callable[[EpochStat], None] | None,
-        time_limit: float | None,
-    ) -> None:
-        self.lines: list[str] = []
-        self.returncode: int | None = None
-        self.interrupted = False
-        self.killed = False
-        self.deadline = time_limit * (1 + GRACE_FACTOR) + GRACE_SECONDS if time_limit else None
-        self._progress = progress
-        self._parser = _EpochParser()
-        self._stderr_path = work / ".stderr"
-        self._callback_error: BaseException | None = None
-        self._start = time.perf_counter()
-        with open(self._stderr_path, "w") as err:
-            try:
-                self._proc = subprocess.Popen(
-                    [str(binary), *args],
-                    cwd=work,
-                    stdin=subprocess.DEVNULL,
-                    stdout=subprocess.PIPE,
-                    stderr=err,
-                    text=True,
-                    errors="replace",
-                    bufsize=1,
-                )
-            except OSError as exc:
-                raise SolverError(f"could not run {binary}: {exc}") from None
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-        self.wall_time = 0.0
-
-    def _read(self) -> None:
-        """Collect stdout lines and report each finished epoch."""
-        assert self._proc.stdout is not None
-        for line in self._proc.stdout:
-            self.lines.append(line)
-            stat = self._parser.feed(line)
-            if stat is not None and self._progress is not None and not self._callback_error:
-                try:
-                    self._progress(stat)
-                except BaseException as exc:  # re-raised in the caller's thread
-                    self._callback_error = exc
-
-    def wait(self) -> None:
-        """Wait for the process, enforcing the deadline; Ctrl-C stops the child too."""
-        try:
-            if self.deadline is None:
-                self._proc.wait()
-            else:
-                try:
-                    self._proc.wait(timeout=self.deadline)
-                except subprocess.TimeoutExpired:
-                    self.interrupted = True
-                    self._proc.send_signal(signal.SIGINT)
-                    try:
-                        self._proc.wait(timeout=GRACE_SECONDS)
-                    except subprocess.TimeoutExpired:
-                        self.killed = True
-                        self._proc.kill()
-                        self._proc.wait()
-        except BaseException:
-            self._proc.kill()
-            self._proc.wait()
-            raise
-        finally:
-            self._reader.join()
-            if self._proc.stdout is not None:
-                self._proc.stdout.close()
-            self.wall_time = time.perf_counter() - self._start
-        self.returncode = self._proc.returncode
-        if self._callback_error is not None:
-            raise self._callback_error
-
-    def stderr(self) -> str:
-        """What the process wrote on stderr."""
-        return self._stderr_path.read_text(errors="replace")
-
-
 def _controller(
     parsed: Mapping[str, Any],
     alpha: AlphaVectors,
@@ -858,14 +480,34 @@ def _controller(
     actions, observations = names["actions"], names["observations"]
     if _STOPPED_CHANGING.search(stdout) or converged:
         return PolicyGraph(pg, alpha, actions, observations)
-    layers = [parsed.get(f"pg{epoch}") for epoch in range(1, last + 1)]
-    if last == 0 or any(layer is None for layer in layers):
+    layers: list[PolicyGraphFile] = [
+        parsed[f"pg{epoch}"] for epoch in range(1, last + 1) if f"pg{epoch}" in parsed
+    ]
+    if last == 0 or len(layers) != last:
         return None
     return PolicyTree(layers, alpha, actions, observations)
 
 
+def _public_names(text: str, display: str, work: Path | None) -> str:
+    """The solver's words with the run folder's internal names replaced by what they
+    stand for: the model's own name, "the .alpha output", "the terminal values"."""
+    if work is not None:
+        text = text.replace(f"{work}{os.sep}", "").replace(str(work), "the run folder")
+    text = re.sub(
+        rf"(?<![\w.]){re.escape(PREFIX)}\.(alpha|pg)(?:\.tmp\w*|\d+)?", r"the .\1 output", text
+    )
+    text = re.sub(rf"(?<![\w.]){re.escape(TERMINAL_NAME)}\b", "the terminal values", text)
+    text = re.sub(rf"(?<![\w.]){re.escape(BELIEFS_NAME)}\b", "the grid's belief points", text)
+    return re.sub(rf"(?<![\w.]){re.escape(MODEL_NAME)}\b", lambda _: display, text)
+
+
 def _failure_message(
-    returncode: int | None, stdout: str, stderr: str, display: str, wrote_alpha: bool
+    returncode: int | None,
+    stdout: str,
+    stderr: str,
+    display: str,
+    wrote_alpha: bool,
+    work: Path | None = None,
 ) -> str:
     """One message from a failed run: the solver's own error lines, with our file name."""
     said = [line.strip() for line in stderr.splitlines() if line.strip()]
@@ -876,7 +518,7 @@ def _failure_message(
     ]
     if not said:
         said = [line.strip() for line in stdout.splitlines() if line.strip()][-3:]
-    text = "\n".join(dict.fromkeys(said)).replace(MODEL_NAME, display)
+    text = _public_names("\n".join(dict.fromkeys(said)), display, work)
     if returncode is not None and returncode < 0:
         what = f"pomdp-solve was killed by signal {-returncode}"
     elif returncode:
@@ -888,32 +530,42 @@ def _failure_message(
     return f"{what}: {text}" if text else what
 
 
-def _model_input(model: Any) -> tuple[str, str, dict[str, list[str]], float]:
-    """The `.POMDP` text to solve, the name to show in messages, the model's names and its
-    discount."""
-    from atepomdp import pomdpfile  # imported here: the bridge also loads without it
+def _has_zero_closed_set(model: TabularPOMDP) -> bool:
+    """Whether some non-empty set of states pays nothing under every action and is never
+    left (an absorbing end), found as the largest such set by peeling states off."""
+    kept = np.all(model.R == 0.0, axis=0)
+    while kept.any():
+        leaves = (model.T[:, kept][:, :, ~kept] > 0).any(axis=(0, 2))
+        if not leaves.any():
+            return True
+        kept[np.flatnonzero(kept)[leaves]] = False
+    return False
 
+
+def _model_input(
+    model: TabularPOMDP | str | os.PathLike[str],
+) -> tuple[str, str, dict[str, list[str]], TabularPOMDP]:
+    """The `.POMDP` text to solve, the name to show in messages, the model's names and the
+    model itself."""
     if isinstance(model, (str, os.PathLike)):
         path = Path(model)
         if not path.is_file():
             raise SolverError(f"{path}: no such .POMDP file")
-        tabular = pomdpfile.read_pomdp(path)
-        text = path.read_text()
+        tabular = read_pomdp(path)
+        # bytes that are not UTF-8 can only be in comments of a file the reader accepts:
+        # replaced, the solver reads the same model
+        text = path.read_bytes().decode("utf-8", errors="replace")
         display = str(path)
     else:
         tabular = model
-        tabular.validate()
-        with tempfile.TemporaryDirectory(prefix="atepomdp-model-") as folder:
-            target = Path(folder) / MODEL_NAME
-            pomdpfile.write_pomdp(tabular, target)
-            text = target.read_text()
+        text = format_pomdp(tabular)  # validates first
         display = "<model>"
     names = {
         "states": list(tabular.states),
         "actions": list(tabular.actions),
         "observations": list(tabular.observations),
     }
-    return text, display, names, float(tabular.discount)
+    return text, display, names, tabular
 
 
 def _sha256(text: str) -> str:
@@ -921,12 +573,12 @@ def _sha256(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _resolve_cache(cache: Any) -> SolutionCache | None:
+def _resolve_cache(
+    cache: SolutionCache | str | os.PathLike[str] | bool | None,
+) -> SolutionCache | None:
     """The cache argument as a SolutionCache (True: the default folder) or None."""
     if cache is None or cache is False:
         return None
-    from atepomdp.solver.cache import SolutionCache
-
     if isinstance(cache, SolutionCache):
         return cache
     if cache is True:

@@ -8,18 +8,13 @@ import numpy as np
 import pytest
 
 from atepomdp import layouts
-from atepomdp.ate import build_ate_model
+from atepomdp.ate.build import build_ate_model
 from atepomdp.behaviours import learn_behaviours
-from atepomdp.examples import corridor, tiger
-from atepomdp.formats import FormatError, read_model, write_model
-from atepomdp.formats.pomdpx import (
-    PomdpxError,
-    check_structure,
-    format_pomdpx,
-    parse_document,
-    parse_pomdpx,
-)
-from atepomdp.model import TabularPOMDP
+from atepomdp.errors import FormatError, PomdpxError
+from atepomdp.formats import read_model, write_model
+from atepomdp.formats.pomdpx import check_structure, format_pomdpx, parse_document, parse_pomdpx
+from atepomdp.pomdp.examples import corridor, tiger
+from atepomdp.pomdp.model import TabularPOMDP
 
 
 def _same(a: TabularPOMDP, b: TabularPOMDP) -> None:

@@ -8,20 +8,19 @@ import math
 import numpy as np
 import pytest
 
-from atepomdp.examples import tiger
-from atepomdp.policy import PolicyGraph
+from atepomdp.errors import EvaluationError
 from atepomdp.pomdp.evaluation import (
-    EvaluationError,
     controller_values,
     default_horizon,
     evaluate,
     evaluate_exact,
     regret,
 )
+from atepomdp.pomdp.examples import tiger
+from atepomdp.pomdp.policy import PolicyGraph, PolicyGraphFile
 from atepomdp.pomdp.spec import from_spec
-from atepomdp.solver.files import PolicyGraphFile
+from atepomdp.pomdp.stepthrough import history, stepthrough
 from atepomdp.solver.pomdpsolve import PomdpSolve
-from atepomdp.stepthrough import history, stepthrough
 
 
 @pytest.fixture(scope="module")
