@@ -56,27 +56,33 @@ def test_vendored_methods_are_what_its_help_lists(solver_binary: Path) -> None:
     assert set(METHODS) <= set(KNOWN_METHODS)
 
 
-@pytest.mark.parametrize("method", sorted(set(KNOWN_METHODS) - set(METHODS)))
-def test_method_the_binary_lacks_is_refused_before_running(
-    solver_binary: Path, method: str
-) -> None:
-    with pytest.raises(SolverOptionError, match=f"{method!r} is not implemented by .*implements"):
-        PomdpSolve(method, horizon=2, binary=solver_binary).solve(tiger())
+def test_method_a_binary_lacks_is_refused_before_running(tmp_path: Path) -> None:
+    """Another binary whose -h offers fewer methods: the bridge refuses the others by name
+    and never starts a solve (the stand-in would leave a marker file if it did)."""
+    fake = tmp_path / "pomdp-solve"
+    fake.write_text(
+        "#!/bin/sh\n"
+        'if [ "$1" = "-h" ]; then echo "  -method incprune|enum|grid"; exit 0; fi\n'
+        f"touch {tmp_path / 'ran'}\nexit 1\n"
+    )
+    fake.chmod(0o755)
+    with pytest.raises(SolverOptionError, match=r"'witness' is not implemented by .*implements"):
+        PomdpSolve("witness", horizon=2, binary=fake).solve(tiger())
+    assert not (tmp_path / "ran").exists()
 
 
-@pytest.mark.parametrize("method", sorted(set(KNOWN_METHODS) - set(METHODS)))
-def test_vendored_binary_refuses_methods_it_lacks(solver_binary: Path, method: str, tmp_path):
-    """Never one method run under another's name."""
+def test_vendored_binary_refuses_a_method_it_does_not_know(solver_binary: Path, tmp_path):
+    """An unknown method is an error naming the accepted ones, and no files are written."""
     path = tmp_path / "tiger.POMDP"
     write_pomdp(tiger(), path)
     done = subprocess.run(
-        [str(solver_binary), "-pomdp", str(path), "-method", method, "-horizon", "2"],
+        [str(solver_binary), "-pomdp", str(path), "-method", "simplex", "-horizon", "2"],
         capture_output=True,
         text=True,
         cwd=tmp_path,
     )
-    assert done.returncode != 0
-    assert "method" in done.stderr
+    assert done.returncode == 1
+    assert "'simplex'" in done.stderr and "witness" in done.stderr
     assert not list(tmp_path.glob("*.alpha"))
 
 

@@ -26,8 +26,9 @@ VENDORED_BINARY = (
 
 #: pomdp-solve 5.5's methods: what `PomdpSolve` accepts; a binary may implement fewer
 KNOWN_METHODS = ("incprune", "enum", "witness", "twopass", "linsup", "grid", "mcgs")
-#: the methods the vendored build implements (a test holds this to its `-h`)
-METHODS = ("incprune", "enum", "grid")
+#: the methods the vendored build implements, every one of pomdp-solve's (a test holds this
+#: to its `-h`); another binary may lack some (the original's linsup needs CPLEX)
+METHODS = KNOWN_METHODS
 
 _METHOD_LINE = re.compile(r"(?<![\w-])-method\b[^\n]*")  # the -h line that lists methods
 _HELP_CACHE: dict[tuple[str, int, int], str] = {}

@@ -120,6 +120,18 @@ def _beliefs(name: str, value: Any) -> np.ndarray:
     return beliefs
 
 
+def _seed(name: str, value: Any) -> str:
+    """-rand_seed: three non-negative integers, given as a triple or as "S1:S2:S3"."""
+    parts = value.split(":") if isinstance(value, str) else value
+    try:
+        seeds = [int(p) for p in parts]
+    except (TypeError, ValueError):
+        seeds = []
+    if len(seeds) != 3 or any(s < 0 for s in seeds):
+        raise SolverOptionError(f"option {name!r}: expected three integers S1:S2:S3, got {value!r}")
+    return ":".join(str(s) for s in seeds)
+
+
 # option name -> its validator
 _OPTIONS: dict[str, Callable[[str, Any], Any]] = {
     "discount": lambda n, v: _number(n, v, low=0.0, high=1.0),
@@ -134,6 +146,14 @@ _OPTIONS: dict[str, Callable[[str, Any], Any]] = {
     "fg_type": lambda n, v: choice(n, v, FG_TYPES),
     "fg_points": lambda n, v: integer(n, v, 1),
     "fg_beliefs": _beliefs,
+    "alg_rand": lambda n, v: integer(n, v, 0),
+    "rand_seed": _seed,
+    "mcgs_traj_length": lambda n, v: integer(n, v, 1),
+    "mcgs_num_traj": lambda n, v: integer(n, v, 1),
+    "mcgs_traj_iter_count": lambda n, v: integer(n, v, 1),
+    "mcgs_prune_freq": lambda n, v: integer(n, v, 1),
+    "memory_limit": lambda n, v: _number(n, v, low=0.0),
+    "stat_summary": flag,
 }
 OPTION_NAMES = tuple(_OPTIONS)
 

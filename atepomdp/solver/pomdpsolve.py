@@ -47,7 +47,6 @@ from atepomdp.pomdp.policy import (
 from atepomdp.solver import options as opts
 from atepomdp.solver.binary import (
     KNOWN_METHODS,
-    METHODS,
     find_binary,
     has_option,
     implemented_methods,
@@ -235,10 +234,8 @@ class PomdpSolve:
         return solution
 
     def _check_method(self, binary: Path) -> None:
-        """The method must be one the binary implements (as its -h lists them). Every
-        pomdp-solve release has the vendored build's methods, so only others are asked."""
-        if self.method in METHODS:
-            return
+        """The method must be one the binary implements, as its -h lists them (memoised per
+        binary, so asking costs one `-h` run)."""
         offered = implemented_methods(binary)
         if self.method not in offered:
             raise SolverOptionError(
