@@ -5,8 +5,12 @@ and user + system CPU seconds (medians of --repeat runs; on a shared machine com
 CPU), and the original pomdp-solve 5.5.2's wall time as shared/reference/TIMINGS.md
 records it. `--ate DIR` adds every .POMDP in DIR (e.g. built by `atepomdp build LAYOUT
 --variant D --out DIR`), solved by incprune to the horizon its header states, with
-`-time_limit --time-limit` (a row marked "time limit" did not finish). Usage:
+`-time_limit --time-limit` (a row marked "time limit" did not finish). `--methods` prints
+instead every method against incprune on the project's problems (tests/data/problems) and
+the Sample layout's ATE models: median user CPU of --repeat runs and its ratio to incprune's
+(grid and mcgs are approximate: their vector counts differ by design). Usage:
     python scripts/bench_vendor.py [--repeat 5] [--binary PATH] [--ate DIR ...] [--no-classic]
+    python scripts/bench_vendor.py --methods [--repeat 3] [--time-limit 30]
 """
 
 from __future__ import annotations
@@ -22,6 +26,13 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+from atepomdp import layouts
+from atepomdp.ate.build import build_ate_model
+from atepomdp.ate.model import WAGERING
+from atepomdp.behaviours import learn_behaviours
+from atepomdp.formats.pomdp_read import read_pomdp
+from atepomdp.formats.pomdp_write import write_pomdp
 
 REPO = Path(__file__).resolve().parents[1]
 BINARY = REPO / "vendor" / "pomdp-solve" / "build" / "pomdp-solve"
@@ -89,6 +100,8 @@ def run_once(binary: Path, case: Case, folder: Path) -> tuple[float, float, floa
     proc = subprocess.run(argv, capture_output=True, text=True, check=False)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode == 1 and "over the memory limit" in proc.stderr:
+        return wall, float("nan"), float("nan"), 0, 0, True
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(argv)} failed ({proc.returncode}): {proc.stderr.strip()}")
     user = after.ru_utime - before.ru_utime
@@ -96,6 +109,66 @@ def run_once(binary: Path, case: Case, folder: Path) -> tuple[float, float, floa
     epochs = re.findall(r"Epoch: (\d+)\.\.\.(\d+) vectors", proc.stdout)
     last_epoch, vectors = (int(v) for v in epochs[-1]) if epochs else (0, 0)
     return wall, user, cpu, vectors, last_epoch, "Time limit" in proc.stdout
+
+
+METHODS = ("incprune", "enum", "witness", "twopass", "linsup", "grid", "mcgs")
+# horizons short enough for enum's cross sums; the ATE models at 2 (their sets grow fast)
+METHOD_HORIZONS = {"tiger": 10, "tiger-95": 10, "maze-4x3": 6, "shuttle": 6, "cheese-maze": 8}
+
+
+def method_cases(folder: Path, time_limit: float) -> list[tuple[str, int, list[Case]]]:
+    """Per model (the project's problems, then the Sample ATE models written into folder):
+    its name, states and one case per method."""
+    models = [(p.stem, p) for p in sorted((REPO / "tests" / "data" / "problems").glob("*.POMDP"))]
+    behaviours = learn_behaviours(layouts.load("sample"))
+    for variant in ("D", "S"):
+        path = folder / f"ate-sample-{variant}.POMDP"
+        write_pomdp(build_ate_model(behaviours, "H", variant, rewards=WAGERING).pomdp, path)
+        models.append((path.stem, path))
+    out = []
+    for name, path in models:
+        horizon = METHOD_HORIZONS.get(name, 2 if name.startswith("ate-") else 5)
+        cases = [Case(name, m, horizon, "-", path, time_limit) for m in METHODS]
+        out.append((name, len(read_pomdp(path).states), cases))
+    return out
+
+
+def method_table(binary: Path, repeat: int, time_limit: float) -> list[tuple[str, ...]]:
+    """Every method against incprune, model by model: the rows of the table."""
+    rows = [("model", "states", "horizon", "method", "vectors", "user s", "vs incprune", "note")]
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, states, cases in method_cases(Path(tmp), time_limit):
+            base = None
+            for case in cases:
+                runs = [run_once(binary, case, Path(tmp))]
+                if not runs[0][5]:  # a run stopped by a limit is not repeated
+                    runs += [run_once(binary, case, Path(tmp)) for _ in range(repeat - 1)]
+                user = statistics.median(r[1] for r in runs)
+                vectors = runs[0][3]
+                if case.method == "incprune":
+                    base = (user, vectors)
+                if runs[0][5]:
+                    note = "stopped (time limit or memory budget)"
+                elif case.method in ("grid", "mcgs"):
+                    note = "approximate"
+                else:
+                    note = "same count" if base and vectors == base[1] else "COUNT DIFFERS"
+                ratio = f"{user / base[0]:.1f}x" if base and base[0] > 0 and not runs[0][5] else "-"
+                rows.append(
+                    (name, str(states), str(case.horizon), case.method, str(vectors),
+                     f"{user:.3f}", ratio, note)
+                )  # fmt: skip
+                print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
+    return rows
+
+
+def print_table(rows: list[tuple[str, ...]]) -> None:
+    """Columns padded to their widest cell, a rule under the header."""
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    for k, row in enumerate(rows):
+        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)))
+        if k == 0:
+            print("  ".join("-" * w for w in widths))
 
 
 def main() -> int:
@@ -106,7 +179,14 @@ def main() -> int:
     parser.add_argument("--ate", type=Path, action="append", default=[], metavar="DIR")
     parser.add_argument("--time-limit", type=float, default=30.0, help="seconds per --ate solve")
     parser.add_argument("--no-classic", action="store_true", help="only the --ate models")
+    parser.add_argument("--methods", action="store_true", help="every method against incprune")
     args = parser.parse_args()
+    if args.methods:
+        if not args.binary.is_file():
+            print(f"solver not built at {args.binary}; run `make setup`", file=sys.stderr)
+            return 1
+        print_table(method_table(args.binary, args.repeat, args.time_limit))
+        return 0
     cases = [] if args.no_classic else list(CASES)
     for folder in args.ate:
         cases += ate_cases(folder, args.time_limit)
@@ -127,11 +207,7 @@ def main() -> int:
                  f"{wall:.2f}", f"{user:.2f}", f"{cpu:.2f}", note)
             )  # fmt: skip
             print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
-    widths = [max(len(row[i]) for row in rows) for i in range(len(header))]
-    for k, row in enumerate(rows):
-        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)))
-        if k == 0:
-            print("  ".join("-" * w for w in widths))
+    print_table(rows)
     return 0
 
 
