@@ -7,7 +7,8 @@ records it. `--ate DIR` adds every .POMDP in DIR (e.g. built by `atepomdp build 
 --variant D --out DIR`), solved by incprune to the horizon its header states, with
 `-time_limit --time-limit` (a row marked "time limit" did not finish). `--methods` prints
 instead every method against incprune on the project's problems (tests/data/problems) and
-the Sample layout's ATE models: median user CPU of --repeat runs and its ratio to incprune's
+the Sample layout's ATE models: median wall and user CPU of --repeat runs, and the ratio of
+user CPU to incprune's
 (grid and mcgs are approximate: their vector counts differ by design). Usage:
     python scripts/bench_vendor.py [--repeat 5] [--binary PATH] [--ate DIR ...] [--no-classic]
     python scripts/bench_vendor.py --methods [--repeat 3] [--time-limit 30]
@@ -112,8 +113,8 @@ def run_once(binary: Path, case: Case, folder: Path) -> tuple[float, float, floa
 
 
 METHODS = ("incprune", "enum", "witness", "twopass", "linsup", "grid", "mcgs")
-# horizons short enough for enum's cross sums; the ATE models at 2 (their sets grow fast)
-METHOD_HORIZONS = {"tiger": 10, "tiger-95": 10, "maze-4x3": 6, "shuttle": 6, "cheese-maze": 8}
+# horizons long enough to time, short enough for enum's cross sums; the ATE models at 3
+METHOD_HORIZONS = {"tiger": 30, "tiger-95": 30, "maze-4x3": 8, "shuttle": 8, "cheese-maze": 20}
 
 
 def method_cases(folder: Path, time_limit: float) -> list[tuple[str, int, list[Case]]]:
@@ -127,7 +128,7 @@ def method_cases(folder: Path, time_limit: float) -> list[tuple[str, int, list[C
         models.append((path.stem, path))
     out = []
     for name, path in models:
-        horizon = METHOD_HORIZONS.get(name, 2 if name.startswith("ate-") else 5)
+        horizon = METHOD_HORIZONS.get(name, 3 if name.startswith("ate-") else 15)
         cases = [Case(name, m, horizon, "-", path, time_limit) for m in METHODS]
         out.append((name, len(read_pomdp(path).states), cases))
     return out
@@ -135,7 +136,8 @@ def method_cases(folder: Path, time_limit: float) -> list[tuple[str, int, list[C
 
 def method_table(binary: Path, repeat: int, time_limit: float) -> list[tuple[str, ...]]:
     """Every method against incprune, model by model: the rows of the table."""
-    rows = [("model", "states", "horizon", "method", "vectors", "user s", "vs incprune", "note")]
+    rows = [("model", "states", "horizon", "method", "vectors", "wall s", "user s", "vs incprune")]
+    rows[0] += ("note",)
     with tempfile.TemporaryDirectory() as tmp:
         for name, states, cases in method_cases(Path(tmp), time_limit):
             base = None
@@ -143,7 +145,7 @@ def method_table(binary: Path, repeat: int, time_limit: float) -> list[tuple[str
                 runs = [run_once(binary, case, Path(tmp))]
                 if not runs[0][5]:  # a run stopped by a limit is not repeated
                     runs += [run_once(binary, case, Path(tmp)) for _ in range(repeat - 1)]
-                user = statistics.median(r[1] for r in runs)
+                wall, user = (statistics.median(r[k] for r in runs) for k in (0, 1))
                 vectors = runs[0][3]
                 if case.method == "incprune":
                     base = (user, vectors)
@@ -156,7 +158,7 @@ def method_table(binary: Path, repeat: int, time_limit: float) -> list[tuple[str
                 ratio = f"{user / base[0]:.1f}x" if base and base[0] > 0 and not runs[0][5] else "-"
                 rows.append(
                     (name, str(states), str(case.horizon), case.method, str(vectors),
-                     f"{user:.3f}", ratio, note)
+                     f"{wall:.3f}", f"{user:.3f}", ratio, note)
                 )  # fmt: skip
                 print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
     return rows
