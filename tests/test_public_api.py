@@ -66,8 +66,8 @@ def test_method_a_binary_lacks_is_refused_before_running(tmp_path: Path) -> None
         f"touch {tmp_path / 'ran'}\nexit 1\n"
     )
     fake.chmod(0o755)
-    with pytest.raises(SolverOptionError, match=r"'witness' is not implemented by .*implements"):
-        PomdpSolve("witness", horizon=2, binary=fake).solve(tiger())
+    with pytest.raises(SolverOptionError, match=r"'mcgs' is not implemented by .*implements"):
+        PomdpSolve("mcgs", horizon=2, binary=fake).solve(tiger())
     assert not (tmp_path / "ran").exists()
 
 

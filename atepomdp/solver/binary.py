@@ -29,6 +29,8 @@ KNOWN_METHODS = ("incprune", "enum", "witness", "twopass", "linsup", "grid", "mc
 #: the methods the vendored build implements, every one of pomdp-solve's (a test holds this
 #: to its `-h`); another binary may lack some (the original's linsup needs CPLEX)
 METHODS = KNOWN_METHODS
+#: the methods every pomdp-solve 5.x release runs; only for the others is a binary's -h asked
+EVERY_RELEASE_METHODS = ("incprune", "enum", "witness", "twopass", "grid")
 
 _METHOD_LINE = re.compile(r"(?<![\w-])-method\b[^\n]*")  # the -h line that lists methods
 _HELP_CACHE: dict[tuple[str, int, int], str] = {}

@@ -46,6 +46,7 @@ from atepomdp.pomdp.policy import (
 )
 from atepomdp.solver import options as opts
 from atepomdp.solver.binary import (
+    EVERY_RELEASE_METHODS,
     KNOWN_METHODS,
     find_binary,
     has_option,
@@ -234,8 +235,10 @@ class PomdpSolve:
         return solution
 
     def _check_method(self, binary: Path) -> None:
-        """The method must be one the binary implements, as its -h lists them (memoised per
-        binary, so asking costs one `-h` run)."""
+        """The method must be one the binary implements (as its -h lists them). Every
+        pomdp-solve release runs `EVERY_RELEASE_METHODS`, so only the others are asked."""
+        if self.method in EVERY_RELEASE_METHODS:
+            return
         offered = implemented_methods(binary)
         if self.method not in offered:
             raise SolverOptionError(
