@@ -46,8 +46,8 @@ from atepomdp.pomdp.policy import (
 )
 from atepomdp.solver import options as opts
 from atepomdp.solver.binary import (
+    EVERY_RELEASE_METHODS,
     KNOWN_METHODS,
-    METHODS,
     find_binary,
     has_option,
     implemented_methods,
@@ -237,8 +237,8 @@ class PomdpSolve:
 
     def _check_method(self, binary: Path) -> None:
         """The method must be one the binary implements (as its -h lists them). Every
-        pomdp-solve release has the vendored build's methods, so only others are asked."""
-        if self.method in METHODS:
+        pomdp-solve release runs `EVERY_RELEASE_METHODS`, so only the others are asked."""
+        if self.method in EVERY_RELEASE_METHODS:
             return
         offered = implemented_methods(binary)
         if self.method not in offered:
