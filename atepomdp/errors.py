@@ -122,6 +122,11 @@ class SolverTimeLimit(SolverError):
         super().__init__(message, returncode=0, stdout=stdout, stderr=stderr)
 
 
+class SolveStopped(SolverError):
+    """A progress callback stopped the run before it finished (the planner's forecast that
+    an exact solve would overrun its budget); nothing of the run is read or cached."""
+
+
 class EndlessSolveWarning(UserWarning):
     """A solve that may never stop (discount 1 and no horizon)."""
 

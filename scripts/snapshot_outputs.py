@@ -13,10 +13,10 @@ store's folder is named by the code's version, so its name is masked too.
         [--decisions BEFORE/reproduce/models/methods.json]
     .venv/bin/python scripts/snapshot_outputs.py --compare BEFORE AFTER
 
-Which models `reproduce` solves exactly depends on the machine's load (exact incprune
-within a time budget, else the grid method), so two runs of the same code can choose
-differently for a model near its budget. `--decisions` starts the run with an earlier
-run's remembered choices (its `methods.json`), so both make the same solves.
+Which models `reproduce` solves exactly is decided by counted work, not by the clock, so
+two runs of the same code choose alike; `--decisions` still starts the run with an
+earlier run's remembered choices (its `methods.json`), e.g. to compare across a change of
+the rule's constants.
 """
 
 from __future__ import annotations
@@ -33,10 +33,14 @@ LAYOUTS = ("sample", "5x5a", "5x5b", "5x5c", "6x6", "7x7", "two-starts")
 TEAMS = ("none", "human", "random", "distance", "ate-d", "ate-s", "ate-d-full", "ate-s-full")
 
 # wall-clock seconds as the outputs print them: "0.42 s", "solve_seconds" columns, ...
-_SECONDS = re.compile(r"\d+(?:\.\d+)?(?:e-?\d+)?(?= ?s\b| secs?\b|s\))")
+_SECONDS = re.compile(
+    r"\d+(?:\.\d+)?(?:e-?\d+)?(?:\s*\+\s*\d+(?:\.\d+)?)*(?= ?s\b| secs?\b|s\))"
+)  # a sum of times too: "0.03 + 1.20 s"
 _TIMED_COLUMNS = re.compile(r"(seconds|wall|time_s|solve_time|solve_s|^exact$)", re.IGNORECASE)
 # the same in JSON: `"seconds": 0.03`, `"exact": "0.030"` (a time, or why there is none)
-_TIMED_FIELDS = re.compile(r'("(?:seconds|wall_time|solve_s|exact)": )("[^"]*"|[-0-9.e]+)')
+_TIMED_FIELDS = re.compile(
+    r'("(?:seconds|wall_time|solve_s|exact|exact_seconds)": )("[^"]*"|[-0-9.e]+)'
+)
 # the run store's folder: episodes, seed and a hash of the code that simulated them
 _VERSION = re.compile(r"(episodes\d+-seed\d+)-[0-9a-f]{12}")
 

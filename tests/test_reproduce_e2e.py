@@ -101,7 +101,11 @@ def test_files_and_structure(run: tuple[Path, str]) -> None:
     assert sorted(full.loc[full["variant"] == "S", "tasks"]) == sorted(
         "".join(c) for r in range(1, 5) for c in itertools.combinations("ABCD", r)
     )
-    assert full["exact"].astype(str).str.len().gt(0).all()  # a time or why there is none
+    assert full["reason"].astype(str).str.len().gt(0).all()  # the rule's line, every model
+    # the rule's columns: a decision per model, its forecast and what the attempt did
+    assert set(solver["decision"]) <= {"exact", "grid"}
+    assert (solver["method"] == "incprune").eq(solver["decision"] == "exact").all()
+    assert not solver["miss"].any()
     for name in solver["model"]:
         assert (out / "models" / "sample" / f"{name}.POMDP").read_text().startswith("#")
         assert (out / "models" / "sample" / f"{name}.alpha").stat().st_size > 0

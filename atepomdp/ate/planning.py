@@ -9,13 +9,23 @@ takes a fraction of a second where incprune can take minutes.
 
 Two rules choose between them. ``auto`` (the simulation's default, `solver_for`) solves
 models of up to `AUTO_MAX_STATES` states exactly (all of Sample's) and larger ones by the
-grid. A `Planner` (the experiment's) tries exact incprune within a time budget and falls
-back to the grid when it does not finish (`Planner.plan`); a full model gets a smaller
-budget, and one of more than `FULL_EXACT_MAX_STATES` states goes to the grid at once.
+grid. A `Planner` (the experiment's) runs exact incprune while its forecast of the whole
+solve stays within the budget, and stops it for the grid as soon as it does not
+(`Planner.plan`); a full model gets a smaller budget, and one of more than
+`FULL_EXACT_MAX_STATES` states goes to the grid at once.
+
+The forecast (`ExactForecast`) counts work instead of timing it: from the vector counts
+of the epochs finished so far (what pomdp-solve prints after each epoch) it predicts the
+cost of the remaining ones, in seconds of this project's machine through one measured
+constant (`SECONDS_PER_WORK`). It depends on the model and those counts alone, never on
+the clock, so identical runs decide alike whatever the machine's load; the wall-clock
+limit an exact run still carries (`GUARD_FACTOR` times its budget) is only a guard
+against a forecast gone badly wrong, and a run that hits it is reported as a miss.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -24,18 +34,32 @@ import numpy as np
 
 from atepomdp.ate.beliefs import runtime_beliefs
 from atepomdp.ate.model import AteModel
-from atepomdp.errors import AteError, SolverError, SolverTimeLimit
+from atepomdp.errors import AteError, SolverError, SolverTimeLimit, SolveStopped
 from atepomdp.pomdp.policy import AlphaVectorPolicy
 from atepomdp.solver.cache import SolutionCache
 from atepomdp.solver.pomdpsolve import PomdpSolve, Solution
+from atepomdp.solver.process import EpochStat
 
 #: the ways the simulation solves its models: exact, grid, or by size
 STRATEGIES = ("auto", "incprune", "grid")
 #: ``auto`` solves models up to this many states exactly (all of Sample's), larger by grid
 AUTO_MAX_STATES = 25
-EXACT_BUDGET_SECONDS = 10.0  # per model; beyond it the grid method is used
+EXACT_BUDGET_SECONDS = 10.0  # per model: an exact solve forecast to cost more goes to grid
 FULL_EXACT_BUDGET_SECONDS = 2.0  # per full model: at most the budget above
 FULL_EXACT_MAX_STATES = 50  # larger full models go to the grid method directly
+#: CPU seconds of one unit of `epoch_work` on the project's 2-core machine: the median of
+#: CPU seconds / work over the 193 epochs of at least 0.1 s CPU of the 598 models
+#: `reproduce` tries exactly, each run to 3 times its budget, measured with
+#: `scripts/calibrate_planning.py gather` (CPU, not wall time, since the machine is
+#: shared: its load average was about 9 at the time)
+SECONDS_PER_WORK = 1.92e-8
+#: how fast the forecast's growth slows: each epoch's growth factor is the previous one
+#: to this power (0: no more growth, 1: steady geometric growth); of 0.3 ... 0.7, 0.5
+#: stopped no model that would not fit and kept the waste of stopped runs small
+GROWTH_DECAY = 0.5
+#: an exact run forecast to fit its budget is still stopped at this many times the budget
+#: of wall time (a guard against a badly wrong forecast, counted as a miss)
+GUARD_FACTOR = 10.0
 
 Cache = SolutionCache | str | bool | None
 Solve = Callable[[AteModel], AlphaVectorPolicy]
@@ -160,20 +184,157 @@ def solver_for(
     raise AteError(f"unknown method {method!r} (methods: {', '.join(STRATEGIES)})")
 
 
+def epoch_work(states: int, vectors: int) -> float:
+    """Counted work of one exact epoch that ends with ``vectors`` vectors: vectors × states³.
+
+    Each vector of the new set is kept or dropped by about one linear program over the
+    states (or a cheaper test standing in for it); across the reproduction's models an
+    epoch's CPU time follows this product within a factor of about 3 (a finer count,
+    e.g. of the previous set's size, fitted no better).
+    """
+    return float(vectors) * float(states) ** 3
+
+
+@dataclass
+class ExactForecast:
+    """The cost of a whole exact solve, forecast from the vector counts of its epochs.
+
+    Fed each finished epoch's vector count (`add`), it keeps the counted work done so far
+    and forecasts the rest: the sets keep growing, by the last epoch's growth factor with
+    its logarithm shrunk by `GROWTH_DECAY` each epoch (the ATE models' sets grow fast,
+    then level off as the person's trajectories end), every epoch up to the horizon.
+    An epoch whose error bound is 0 (its set did not change) is the run's last. `overruns`
+    says whether the forecast exceeds the budget while epochs remain: the planner's
+    signal to stop. Nothing here reads a clock.
+    """
+
+    states: int
+    horizon: int
+    budget: float
+    seconds_per_work: float = SECONDS_PER_WORK
+    counts: list[int] = field(default_factory=lambda: [1])  # epoch 0: one zero vector
+    peak_seconds: float = 0.0  # the largest forecast so far: what the decision rests on
+    final: bool = False  # the last epoch came: the solver stops by its own rule
+
+    @classmethod
+    def of(cls, model: AteModel, budget: float) -> ExactForecast:
+        """The forecast of one model's exact solve within ``budget`` seconds."""
+        return cls(model.pomdp.n_states, model.horizon, budget)
+
+    def add(self, vectors: int, final: bool = False) -> None:
+        """Take in the vector count of the next finished epoch (``final``: the run stops
+        after it by its own rule)."""
+        self.counts.append(int(vectors))
+        self.final = final
+        self.peak_seconds = max(self.peak_seconds, self.predicted_seconds)
+
+    @property
+    def epochs(self) -> int:
+        """The epochs finished so far."""
+        return len(self.counts) - 1
+
+    @property
+    def spent_work(self) -> float:
+        """Counted work of the epochs finished so far."""
+        return sum(epoch_work(self.states, n) for n in self.counts[1:])
+
+    @property
+    def remaining_work(self) -> float:
+        """Forecast work of the epochs still to run (none after the last)."""
+        if self.epochs == 0 or self.final:
+            return 0.0
+        growth = math.log(max(1.0, self.counts[-1] / max(1, self.counts[-2])))
+        vectors, work = float(self.counts[-1]), 0.0
+        for _ in range(self.epochs, self.horizon):
+            growth *= GROWTH_DECAY
+            vectors *= math.exp(growth)
+            work += epoch_work(self.states, round(vectors))
+        return work
+
+    @property
+    def predicted_seconds(self) -> float:
+        """The whole solve's forecast cost in seconds: work done plus work to come."""
+        return (self.spent_work + self.remaining_work) * self.seconds_per_work
+
+    @property
+    def overruns(self) -> bool:
+        """Whether epochs remain and the forecast exceeds the budget."""
+        remain = self.epochs < self.horizon and not self.final
+        return remain and self.predicted_seconds > self.budget
+
+    @property
+    def verdict(self) -> str:
+        """The rule's reading of the forecast, in a line."""
+        if self.overruns:
+            return (
+                f"forecast {self.predicted_seconds:.1f} s > {self.budget:g} s "
+                f"after epoch {self.epochs}"
+            )
+        return f"forecast at most {self.peak_seconds:.1f} s <= {self.budget:g} s"
+
+    def watch(self, stat: EpochStat) -> None:
+        """A solver progress callback: stops the run (`SolveStopped`) once it overruns."""
+        self.add(stat.vectors, final=stat.error == 0.0)
+        if self.overruns:
+            raise SolveStopped(f"exact solve stopped: {self.verdict}")
+
+    def outcome(self, seconds: float) -> ExactOutcome:
+        """The rule's outcome after an exact attempt of ``seconds`` that ended as the
+        forecast says (stopped when it overruns, else finished)."""
+        decision = "grid" if self.overruns else "exact"
+        return ExactOutcome(decision, self.peak_seconds, self.epochs, seconds, False, self.verdict)
+
+
+@dataclass(frozen=True)
+class ExactOutcome:
+    """What became of a model's exact solve under the forecast rule.
+
+    ``decision`` is ``exact`` (the forecast stayed within the budget and the run finished)
+    or ``grid``; ``predicted`` the largest forecast of the whole exact solve's cost in
+    seconds while it ran (above the budget for a stopped run; NaN: not tried); ``epochs``
+    the exact epochs that finished; ``seconds`` the exact attempt's wall time (NaN: not
+    tried); ``miss`` whether a run forecast to fit did not finish (the guard or a solver
+    failure stopped it); ``reason`` a line saying why.
+    """
+
+    decision: str
+    predicted: float
+    epochs: int
+    seconds: float
+    miss: bool
+    reason: str
+
+    def row(self) -> dict[str, object]:
+        """The solver table's columns of the rule."""
+        return dict(
+            decision=self.decision,
+            predicted=round(self.predicted, 3) if math.isfinite(self.predicted) else self.predicted,
+            exact_epochs=self.epochs,
+            exact_seconds=round(self.seconds, 3) if math.isfinite(self.seconds) else self.seconds,
+            miss=self.miss,
+            reason=self.reason,
+        )
+
+
+#: the solver table's columns of the rule (`ExactOutcome.row`)
+OUTCOME_COLUMNS = ("decision", "predicted", "exact_epochs", "exact_seconds", "miss", "reason")
+
+
 @dataclass(frozen=True)
 class Planned:
     """What `Planner.plan` made of one model: the solution, the method that gave it, what
-    became of the exact attempt (its seconds, or why there is none) and the time taken."""
+    became of the exact attempt, and the time taken."""
 
     solution: Solution
     method: str
-    exact: str
+    outcome: ExactOutcome
     seconds: float
 
 
 @dataclass(frozen=True)
 class Planner:
-    """Exact incprune within a budget per model, else the grid: the experiment's rule.
+    """Exact incprune while its forecast fits a budget per model, else the grid: the
+    experiment's rule.
 
     ``methods`` remembers the method chosen per model (by `AteModel.name`), so a later solve
     of the same model (a simulation worker's) asks for exactly the solve made before and
@@ -186,19 +347,30 @@ class Planner:
 
     @property
     def fingerprint(self) -> str:
-        """Equal for planners that make the same solves (the methods, budget and binary)."""
+        """Equal for planners that make the same solves (the methods, budget, rule and
+        binary)."""
         methods = ",".join(f"{k}={v}" for k, v in sorted(self.methods.items()))
-        return f"{self.budget}|{self.binary}|{methods}"
+        return f"{self.rule}|{self.binary}|{methods}"
+
+    @property
+    def rule(self) -> str:
+        """What the decisions depend on besides the model: the budget and the constants."""
+        constants = (
+            SECONDS_PER_WORK,
+            GROWTH_DECAY,
+            FULL_EXACT_BUDGET_SECONDS,
+            FULL_EXACT_MAX_STATES,
+        )
+        return "|".join(str(c) for c in (self.budget, *constants))
 
     def exact_budget(self, model: AteModel) -> float | None:
         """Seconds of exact incprune for a model; None: straight to the grid method.
 
         Full models get the smaller `FULL_EXACT_BUDGET_SECONDS` (never more than the
-        budget), and only up to `FULL_EXACT_MAX_STATES` states (the one-task S models).
-        On Sample exact incprune finished on 2 of the 12 full models of 57 states and
-        more within 2 s, and an epoch begun before the limit ran on to the solver's
-        deadline (about 30 s more, then SIGINT): trying them cost the cold run minutes.
-        `scripts/bench_full_models.py` measures their exact solves instead.
+        budget), and only up to `FULL_EXACT_MAX_STATES` states (the one-task S models):
+        on every layout's larger full models the vector counts grow by a factor of
+        hundreds an epoch (`scripts/calibrate_planning.py`), so the forecast would stop
+        them after an epoch or two anyway.
         """
         if not model.full:
             return self.budget
@@ -207,55 +379,74 @@ class Planner:
         return min(self.budget, FULL_EXACT_BUDGET_SECONDS)
 
     def options(self, model: AteModel, method: str) -> PomdpSolve:
-        """The solver of one model by one method (the cache key depends on it)."""
-        limit = (self.exact_budget(model) or self.budget) if method == "incprune" else None
+        """The solver of one model by one method (the cache key does not depend on the
+        guard's time limit)."""
+        limit = None
+        if method == "incprune":
+            limit = GUARD_FACTOR * (self.exact_budget(model) or self.budget)
         return solver_options(model, method, binary=self.binary, time_limit=limit)
 
     def run(
-        self, model: AteModel, method: str | None = None, keep_time_limited: bool = True
+        self,
+        model: AteModel,
+        method: str | None = None,
+        keep_time_limited: bool = True,
+        progress: Callable[[EpochStat], None] | None = None,
     ) -> Solution:
         """Solve (or fetch) one model with its chosen method (incprune unless told, or
         grid for a model whose exact budget is none); ``keep_time_limited=False`` raises
-        `SolverTimeLimit` for an exact attempt that ran out of its budget."""
+        `SolverTimeLimit` for an exact attempt stopped by the guard."""
         default = "incprune" if self.exact_budget(model) is not None else "grid"
         chosen = method or self.methods.get(model.name, default)
-        return self.options(model, chosen).solve(model.pomdp, keep_time_limited=keep_time_limited)
+        solver = self.options(model, chosen)
+        return solver.solve(model.pomdp, progress=progress, keep_time_limited=keep_time_limited)
 
     def solve(self, model: AteModel) -> AlphaVectorPolicy:
         """A policy bank's `solve(model) -> policy`."""
         return self.run(model).policy
 
-    def plan(self, model: AteModel, known: str | None = None) -> Planned:
-        """Exact incprune within the model's budget, else the grid method.
+    def attempt(self, model: AteModel) -> tuple[Solution | None, ExactOutcome]:
+        """Run exact incprune on one model under the forecast rule: its solution when the
+        rule let it finish, and what became of it."""
+        budget = self.exact_budget(model)
+        if budget is None:
+            reason = f"not tried (> {FULL_EXACT_MAX_STATES} states)"
+            return None, ExactOutcome("grid", math.nan, 0, math.nan, False, reason)
+        forecast = ExactForecast.of(model, budget)
+        began = time.perf_counter()
+        try:
+            solution = self.run(model, "incprune", keep_time_limited=False, progress=forecast.watch)
+        except SolveStopped:
+            return None, forecast.outcome(time.perf_counter() - began)
+        except SolverError as exc:  # the guard's time limit, or e.g. the memory limit
+            what = "the guard's time limit" if isinstance(exc, SolverTimeLimit) else "a failure"
+            reason = f"forecast to fit, stopped by {what}: {str(exc).splitlines()[0]}"
+            seconds = time.perf_counter() - began
+            return None, ExactOutcome(
+                "grid", forecast.peak_seconds, forecast.epochs, seconds, True, reason
+            )
+        if solution.cached:  # the same rule, replayed on the epochs the cache kept
+            forecast = ExactForecast.of(model, budget)
+            for stat in solution.epochs:
+                forecast.add(stat.vectors, final=stat.error == 0.0)
+                if forecast.overruns:
+                    return None, forecast.outcome(solution.wall_time)
+        return solution, forecast.outcome(solution.wall_time)
 
-        ``known`` is a method remembered from an earlier run of the same model, budget
-        and binary: a model whose exact solve ran out of time is not retried.
+    def plan(self, model: AteModel, known: ExactOutcome | None = None) -> Planned:
+        """Exact incprune while its forecast fits the model's budget, else the grid method.
+
+        ``known`` is the outcome remembered from an earlier run of the same model, rule
+        and binary: a model the rule sent to the grid is not tried again.
         """
         began = time.perf_counter()
-        budget = self.exact_budget(model)
-        method = known or ("incprune" if budget is not None else "grid")
-        failed = ""
         solution: Solution | None = None
-        try:
-            # an exact attempt that runs out of time is not read: on 7x7 its last epoch is
-            # a gigabyte of vectors that took three times the budget to parse, then was
-            # dropped
-            solution = self.run(model, method, keep_time_limited=False)
-        except SolverTimeLimit:
-            pass
-        except SolverError as exc:  # e.g. stopped at the deadline in the middle of an epoch
-            if method != "incprune":
-                raise
-            failed = str(exc).splitlines()[0]
-        if method == "incprune" and (solution is None or solution.time_limited):
-            method = "grid"
-            solution = self.run(model, "grid")
-        assert solution is not None
-        if method == "incprune":
-            exact = f"{solution.wall_time:.3f}"
-        elif budget is None:  # what became of the exact attempt
-            exact = f"not tried (> {FULL_EXACT_MAX_STATES} states)"
+        if known is not None and known.decision == "grid":
+            outcome = known
         else:
-            exact = f"did not finish in {budget:g} s" + (f" ({failed})" if failed else "")
+            solution, outcome = self.attempt(model)
+        method = "incprune" if solution is not None else "grid"
+        if solution is None:
+            solution = self.run(model, "grid")
         seconds = solution.wall_time if solution.cached else time.perf_counter() - began
-        return Planned(solution, method, exact, float(seconds))
+        return Planned(solution, method, outcome, float(seconds))

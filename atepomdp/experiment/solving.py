@@ -3,10 +3,11 @@
 For each layout the D models (one per perspective) and the S models (one per perspective
 and set of remaining tasks), and for the full-model teams the full ones, are built, written
 as `.POMDP`, and solved through the solution cache by `atepomdp.ate.planning`'s rule:
-exact incremental pruning within a per-model time budget, else the grid method seeded with
-every belief the robot can start from. Where exact incprune finished, the grid policy of
-the largest models is solved too and its values at those beliefs are compared with the
-exact ones.
+exact incremental pruning while its forecast cost (counted from the epochs' vector counts)
+fits a per-model budget, else the grid method seeded with every belief the robot can start
+from. The solver table keeps the rule's forecast, decision and exact attempt per model.
+Where exact incprune finished, the grid policy of the largest models is solved too and its
+values at those beliefs are compared with the exact ones.
 
 The simulation owns how a robot uses its policies; this stage only supplies the `solve`
 function of its policy banks (`Planner.solve`, with the methods chosen here), so the
@@ -31,7 +32,7 @@ from atepomdp import _io, layouts
 from atepomdp.ate.beliefs import runtime_beliefs
 from atepomdp.ate.build import build_ate_model, build_full_ate_model
 from atepomdp.ate.model import FULL, AteModel, model_name
-from atepomdp.ate.planning import EXACT_BUDGET_SECONDS, Planner
+from atepomdp.ate.planning import EXACT_BUDGET_SECONDS, OUTCOME_COLUMNS, ExactOutcome, Planner
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.errors import SolverError
 from atepomdp.experiment.grid import Configuration
@@ -51,7 +52,7 @@ SOLVER_COLUMNS: tuple[str, ...] = (
     "method",
     "vectors",
     "seconds",
-    "exact",
+    *OUTCOME_COLUMNS,
     "check",
 )
 
@@ -137,20 +138,21 @@ def _grid_check(solver: Planner, model: AteModel, exact: Solution) -> float:
 
 
 def decision_key(model: AteModel, solver: Planner) -> str:
-    """What a remembered method choice depends on: the model's text, budget and binary."""
+    """What a remembered method choice depends on: the model's text, the rule (budget and
+    constants) and the binary."""
     binary = binary_identity(find_binary(solver.binary))
     text = format_pomdp(model.pomdp)
-    return hashlib.sha256(f"{text}|{solver.budget}|{binary}".encode()).hexdigest()
+    return hashlib.sha256(f"{text}|{solver.rule}|{binary}".encode()).hexdigest()
 
 
 def solve_model(
-    entry: ModelSpec, solver: Planner, known: str | None, check: bool, folder: Path
+    entry: ModelSpec, solver: Planner, known: ExactOutcome | None, check: bool, folder: Path
 ) -> tuple[dict[str, Any], str, list[Path]]:
-    """Solve one model (`Planner.plan`: exact within the budget, else grid); write its
-    files; its table row.
+    """Solve one model (`Planner.plan`: exact while its forecast fits the budget, else
+    grid); write its files; its table row.
 
-    `known` is a method remembered from an earlier run of the same model, budget and
-    binary: a model whose exact solve ran out of time is not retried for the budget again.
+    `known` is the outcome remembered from an earlier run of the same model, rule and
+    binary: a model the rule sent to the grid is not tried again.
     """
     model = build(entry)
     planned = solver.plan(model, known)
@@ -175,7 +177,7 @@ def solve_model(
         method=method,
         vectors=solution.n_vectors,
         seconds=round(planned.seconds, 3),
-        exact=planned.exact,
+        **planned.outcome.row(),
         check=difference,
     )
     return row, method, files
@@ -197,14 +199,58 @@ def _solve_remembering(
         if all(f.is_file() for f in files[:2]):
             row = dict(known["row"], reused=True)
             return row, str(known["method"]), [f for f in files if f.is_file()], key
-    method = known.get("method") if isinstance(known, dict) else known  # older: the method
-    row, method, files = solve_model(entry, solver, method, check, folder)
+    row, method, files = solve_model(entry, solver, _outcome(known), check, folder)
     return row, method, files, key
+
+
+def _outcome(known: object) -> ExactOutcome | None:
+    """The rule's outcome in a remembered table row, or None when it has none."""
+    row = known.get("row") if isinstance(known, dict) else None
+    if not isinstance(row, dict) or not all(c in row for c in OUTCOME_COLUMNS):
+        return None
+    try:
+        return ExactOutcome(
+            decision=str(row["decision"]),
+            predicted=_number(row["predicted"]),
+            epochs=int(row["exact_epochs"]),
+            seconds=_number(row["exact_seconds"]),
+            miss=bool(row["miss"]),
+            reason=str(row["reason"]),
+        )
+    except (TypeError, ValueError):
+        return None
+
+
+def _number(value: object) -> float:
+    """A remembered number (None, as JSON writes NaN, is NaN)."""
+    return float("nan") if value is None else float(value)  # type: ignore[arg-type]
 
 
 def _jsonable(row: dict[str, Any]) -> dict[str, Any]:
     """A table row with NaN as None, for JSON."""
     return {k: (None if isinstance(v, float) and v != v else v) for k, v in row.items()}
+
+
+def configuration_models(configs: Sequence[Configuration]) -> list[tuple[ModelSpec, bool]]:
+    """Every model these configurations' robots can use, in a fixed order, each with
+    whether it is the largest of its layout, variant and perspective (whose grid policy
+    is checked against the exact one)."""
+    variants: dict[str, list[str]] = {}
+    for config in configs:
+        team = teams.get(config.team)
+        if not team.ate:
+            continue
+        variant = team.bank_name()
+        if variant not in variants.setdefault(config.layout, []):
+            variants[config.layout].append(variant)
+    entries: list[tuple[ModelSpec, bool]] = []
+    for layout_name, wanted in variants.items():
+        seen: set[tuple[str, str]] = set()
+        for entry in needed_models(layout_name, sorted(wanted)):
+            first = (entry.variant, entry.perspective) not in seen  # the largest of its kind
+            seen.add((entry.variant, entry.perspective))
+            entries.append((entry, first))
+    return entries
 
 
 def prepare_policies(
@@ -219,22 +265,8 @@ def prepare_policies(
     Runs `jobs` solves at a time, largest models first; the table is in a fixed order.
     The chosen methods are remembered in MODELS_DIR/methods.json for later runs.
     """
-    variants: dict[str, list[str]] = {}
-    for config in configs:
-        team = teams.get(config.team)
-        if not team.ate:
-            continue
-        variant = team.bank_name()
-        if variant not in variants.setdefault(config.layout, []):
-            variants[config.layout].append(variant)
     solver = Planner(budget=budget, binary=binary)
-    entries: list[tuple[ModelSpec, bool]] = []
-    for layout_name, wanted in variants.items():
-        seen: set[tuple[str, str]] = set()
-        for entry in needed_models(layout_name, sorted(wanted)):
-            first = (entry.variant, entry.perspective) not in seen  # the largest of its kind
-            seen.add((entry.variant, entry.perspective))
-            entries.append((entry, first))
+    entries = configuration_models(configs)
     memory_path = Path(models_dir) / "methods.json"
     memory: dict[str, dict[str, Any]] = {}
     if memory_path.is_file():

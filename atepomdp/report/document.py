@@ -107,11 +107,20 @@ def _solver_section(solver: pd.DataFrame) -> list[str]:
         return ["No models were solved (no ATE-POMDP team in this run)."]
     lines = [
         "Each model was built, written and solved by the vendored pomdp-solve through the "
-        "cache: exact incremental pruning within the per-model budget, else the grid method "
-        "seeded with every belief the robot can start from (`seconds` then includes the "
-        "exact attempt). `check` is the largest |V_grid(b) − V_exact(b)| over those beliefs, "
-        "computed for the largest model of each perspective where exact incprune finished. "
-        "Every model is in `solver.csv`.",
+        "cache: exact incremental pruning while its forecast cost fits the per-model budget, "
+        "else the grid method seeded with every belief the robot can start from (`seconds` "
+        "then includes the exact attempt). The forecast counts work instead of timing it: "
+        "after each exact epoch, the vector counts so far give the work done (vectors × "
+        "states³ per epoch) and the work to come (the sets growing on, ever more slowly, up "
+        "to the horizon), in seconds through one constant measured on this machine; the "
+        "run is stopped as soon as the forecast exceeds the budget, so identical runs "
+        "decide alike whatever the machine's load. `predicted` is the largest forecast "
+        "while the run lasted, `decision` what the rule made of it, `exact_epochs` the "
+        "exact epochs run, `exact_seconds` their wall time, `miss` a run forecast to fit "
+        "that did not finish (stopped by a wall-clock guard far beyond the budget, or by a "
+        "solver limit), `reason` the rule's line. `check` is the largest "
+        "|V_grid(b) − V_exact(b)| over those beliefs, computed for the largest model of "
+        "each perspective where exact incprune finished. Every model is in `solver.csv`.",
         "",
         "| layout | variant | models | incprune | grid | vectors (max) | seconds (sum) "
         "| largest check |",
@@ -263,10 +272,9 @@ def _model_sizes(solver: pd.DataFrame) -> list[str]:
         "set). States and observations of the largest model; seconds summed over the "
         "models (the grid solve plus any exact attempt). Exact incprune is tried on the "
         f"full models of at most {FULL_EXACT_MAX_STATES} states (the one-task S models) "
-        f"within a {FULL_EXACT_BUDGET_SECONDS:g} s budget; "
-        "larger full models are solved by the grid directly, since on them an exact "
-        "epoch begun before the limit runs on to the solver's deadline (tens of seconds "
-        "each) and would make the cold run many minutes longer "
+        f"with a {FULL_EXACT_BUDGET_SECONDS:g} s budget for its forecast; "
+        "larger full models are solved by the grid directly, since on them the exact "
+        "sets grow a hundredfold an epoch "
         "(`scripts/bench_full_models.py` measures their exact solves). The last column "
         "counts the full models exact incprune finished on, and the largest one's outcome.",
         "",
@@ -282,9 +290,9 @@ def _model_sizes(solver: pd.DataFrame) -> list[str]:
             continue
         largest = full.loc[full["states"].idxmax()]
         exact = full["method"].eq("incprune").sum()
-        outcome = str(largest["exact"]) if isinstance(largest["exact"], str) else ""
+        outcome = str(largest["reason"]) if isinstance(largest.get("reason"), str) else ""
         if largest["method"] == "incprune":
-            outcome = f"finished in {outcome} s" if outcome else "finished"
+            outcome = f"finished ({outcome})" if outcome else "finished"
         lines.append(
             f"| {layout} | {variant} | {len(per)} | {_int(per['states'].max())} "
             f"| {_int(per['observations'].max())} | {per['seconds'].sum():.1f} | {len(full)} "

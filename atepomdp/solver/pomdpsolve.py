@@ -198,7 +198,8 @@ class PomdpSolve:
 
         Args:
             model: the model, or the path of its `.POMDP` file.
-            progress: called with each finished epoch's `EpochStat`.
+            progress: called with each finished epoch's `EpochStat`; an exception it
+                raises stops the run at once (nothing is read or cached) and propagates.
             keep_time_limited: False: a run stopped by its time limit raises
                 `SolverTimeLimit` instead of reading its last finished epoch, which for a
                 large exact set can be a gigabyte of text nobody will use; a binary that

@@ -3,9 +3,10 @@
 `scratch_folder(inputs)` is a fresh temporary folder holding the run's input files (short
 fixed names, so long or odd paths never reach the C program), removed afterwards.
 `SolverProcess` runs the binary there: stdout is read line by line, each finished epoch
-(`EpochStat`) goes to the progress callback, stderr goes to a file, and a run with a time
-limit that has not ended well after it gets SIGINT (pomdp-solve then finishes its epoch
-and writes its files), then SIGKILL.
+(`EpochStat`) goes to the progress callback (an exception it raises kills the run at once
+and is re-raised, so a caller can stop a run it has seen enough of), stderr goes to a file,
+and a run with a time limit that has not ended well after it gets SIGINT (pomdp-solve then
+finishes its epoch and writes its files), then SIGKILL.
 """
 
 from __future__ import annotations
@@ -138,7 +139,8 @@ class SolverProcess:
         self.wall_time = 0.0
 
     def _read(self) -> None:
-        """Collect stdout lines and report each finished epoch."""
+        """Collect stdout lines and report each finished epoch; a callback that raises
+        stops the run (SIGKILL: its output is not wanted) and its exception is kept."""
         assert self._proc.stdout is not None
         for line in self._proc.stdout:
             self.lines.append(line)
@@ -148,6 +150,7 @@ class SolverProcess:
                     self._progress(stat)
                 except BaseException as exc:  # re-raised in the caller's thread
                     self._callback_error = exc
+                    self._proc.kill()
 
     def wait(self) -> None:
         """Wait for the process, enforcing the deadline; Ctrl-C stops the child too."""
