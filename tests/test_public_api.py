@@ -11,23 +11,25 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import run_cli
 
 import atepomdp as ap
-from atepomdp.cli import main
-from atepomdp.errors import AtepomdpError, EndlessSolveWarning, ModelError, SolverOptionError
+from atepomdp import layouts
+from atepomdp.ate.build import build_ate_model
+from atepomdp.ate.model import AteModel
+from atepomdp.behaviours import learn_behaviours
+from atepomdp.errors import (
+    AtepomdpError,
+    EndlessSolveWarning,
+    ModelError,
+    SolverError,
+    SolverOptionError,
+)
 from atepomdp.formats.pomdp_write import write_pomdp
 from atepomdp.pomdp.examples import tiger
 from atepomdp.pomdp.model import TabularPOMDP
 from atepomdp.solver.binary import KNOWN_METHODS, METHODS, implemented_methods
-from atepomdp.solver.pomdpsolve import PomdpSolve
-
-
-def run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    """The CLI's exit status, stdout and stderr."""
-    with pytest.raises(SystemExit) as done:
-        main(args)
-    out, err = capsys.readouterr()
-    return int(done.value.code or 0), out, err
+from atepomdp.solver.pomdpsolve import PomdpSolve, _has_zero_closed_set
 
 
 def test_every_public_name_is_the_owning_modules_object() -> None:
@@ -137,37 +139,64 @@ def absorbing() -> TabularPOMDP:
     return TabularPOMDP(["s"], ["a"], ["z"], [[[1.0]]], [[[1.0]]], [[0.0]], 1.0, [1.0])
 
 
-def test_discount_one_without_horizon_warns(solver_binary: Path) -> None:
-    with pytest.warns(EndlessSolveWarning, match="discount 1 without a horizon"):
-        solution = PomdpSolve(binary=solver_binary).solve(absorbing())
-    assert solution.converged
+def sample_ate() -> AteModel:
+    """The Sample layout's start-perspective D model (γ = 1, an absorbing terminal)."""
+    return build_ate_model(learn_behaviours(layouts.load("sample")), "H", variant="D")
+
+
+def failing_binary(folder: Path) -> Path:
+    """A program that exits 3 at once: the solve fails, after the bridge's checks."""
+    path = folder / "pomdp-solve"
+    path.write_text("#!/bin/sh\nexit 3\n")
+    path.chmod(0o755)
+    return path
+
+
+def test_discount_one_without_an_absorbing_end_warns(tmp_path: Path) -> None:
+    """Tiger at γ = 1 pays every step forever: warned before the run starts."""
+    with (
+        pytest.warns(EndlessSolveWarning, match="discount 1 without a horizon"),
+        pytest.raises(SolverError, match="exit 3"),
+    ):
+        PomdpSolve(binary=failing_binary(tmp_path)).solve(tiger(1.0))
+
+
+def test_absorbing_ends_a_horizon_or_a_discount_silence_the_warning(solver_binary: Path) -> None:
+    """A zero-reward state that cannot be left (the ATE models' terminal) lets γ = 1 stop."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        PomdpSolve(horizon=3, binary=solver_binary).solve(absorbing())
+        assert PomdpSolve(binary=solver_binary).solve(absorbing()).converged
+        PomdpSolve(horizon=3, binary=solver_binary).solve(tiger(1.0))
         PomdpSolve(binary=solver_binary, discount=0.5).solve(absorbing())
+        PomdpSolve(horizon=2, binary=solver_binary, controller=False).solve(sample_ate().pomdp)
+        assert _has_zero_closed_set(sample_ate().pomdp)
+    # a state that pays nothing but leads to one that pays: no absorbing end
+    chain = TabularPOMDP(
+        ["a", "b"], ["go"], ["z"], [[[0.0, 1.0], [0.0, 1.0]]], [[[1.0], [1.0]]],
+        [[0.0, -1.0]], 1.0, [1.0, 0.0],
+    )  # fmt: skip
+    assert not _has_zero_closed_set(chain)
 
 
-def test_cli_prints_the_endless_warning_as_one_line(
-    solver_binary: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    path = tmp_path / "still.POMDP"
-    write_pomdp(absorbing(), path)
-    rc, _, err = run(["solve", str(path), "--pomdp-solve", str(solver_binary)], capsys)
-    assert rc == 0
-    assert re.fullmatch(r"Warning: discount 1 without a horizon[^\n]*\n", err)
+def test_cli_prints_the_endless_warning_as_one_line(tmp_path: Path) -> None:
+    path = tmp_path / "tiger1.POMDP"
+    write_pomdp(tiger(1.0), path)
+    binary = failing_binary(tmp_path)
+    rc, _, err = run_cli(["solve", str(path), "--pomdp-solve", str(binary)])
+    assert rc == 1
+    warning, error = err.splitlines()[:2]
+    assert re.fullmatch(r"Warning: discount 1 without a horizon[^\n]*", warning)
+    assert error.startswith("Error: pomdp-solve failed (exit 3)")
 
 
-def test_missing_output_folder_fails_before_solving(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+def test_missing_output_folder_fails_before_solving(tmp_path: Path) -> None:
     """The folder is checked first: with a binary that does not exist, the error is still
     the folder's, and no temporary file is named."""
     path = tmp_path / "tiger.POMDP"
     write_pomdp(tiger(), path)
     missing = tmp_path / "missing" / "dir" / "x"
-    rc, _, err = run(
-        ["solve", str(path), "--out", str(missing), "--pomdp-solve", str(tmp_path / "none")],
-        capsys,
+    rc, _, err = run_cli(
+        ["solve", str(path), "--out", str(missing), "--pomdp-solve", str(tmp_path / "none")]
     )
     assert rc == 1
     assert f"the folder {missing.parent} does not exist" in err
