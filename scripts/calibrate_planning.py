@@ -5,11 +5,12 @@ a time) under a generous time limit (`--factor` times the model's budget) and wr
 row per finished epoch: the model's sizes, the epoch's vector count and seconds, and how
 the run ended. `evaluate` reads such a file and reports
 
-- the cost per unit of counted work (`atepomdp.ate.planning.epoch_work`): the median of
-  CPU seconds / work over the epochs that took long enough to time, the constant
-  `SECONDS_PER_WORK` is set from (CPU, not wall time: the machine is shared, and its load
-  stretches wall time; an epoch's CPU time is its share of the run's wall time, of the
-  run's CPU time);
+- the cost per unit of counted work (`atepomdp.ate.planning.epoch_work`): the 30th
+  percentile of CPU seconds / work over the epochs that took long enough to time, the
+  constant `SECONDS_PER_WORK` is set from (a low percentile: stopping a solve that would
+  fit changes a result, letting a hopeless one run on only costs time; CPU, not wall
+  time: the machine is shared, and its load stretches wall time; an epoch's CPU time is
+  its share of the run's wall time, of the run's CPU time);
 - per model, what the planner's rule decides from the epochs (`ExactForecast`) against
   whether the full run finished within the budget: a miss is a model predicted to finish
   that did not, or predicted not to finish that did (the second kind cannot be seen in
@@ -37,7 +38,9 @@ from atepomdp.solver.pomdpsolve import PomdpSolve
 from atepomdp.solver.process import EpochStat
 
 # epochs of less CPU than this are mostly timer resolution and process overhead: not fitted
-MIN_TIMED_SECONDS = 0.1
+MIN_TIMED_SECONDS = 0.05
+#: the percentile of CPU seconds / work the constant is set from
+PERCENTILE = 0.3
 
 
 def gather(out: Path, factor: float, names: tuple[str, ...]) -> None:
@@ -48,7 +51,9 @@ def gather(out: Path, factor: float, names: tuple[str, ...]) -> None:
     entries = configuration_models(base)
     for i, (entry, _) in enumerate(entries):
         model = build(entry)
-        budget = planner.exact_budget(model) or FULL_EXACT_BUDGET_SECONDS
+        budget = planner.exact_budget(model)
+        if budget is None:  # a full model too large to be tried
+            continue
         seen: list[EpochStat] = []
         solver = PomdpSolve(
             method="incprune",
@@ -116,15 +121,16 @@ def evaluate(path: Path, seconds_per_work: float | None) -> None:
     wall = wall.where(epochs["ended"] != "finished", epochs["wall"])
     epochs["cpu_epoch"] = epochs["seconds"] * epochs["cpu"] / wall
     epochs["work"] = [
-        epoch_work(int(s), int(v)) for s, v in zip(epochs.states, epochs.vectors, strict=True)
+        epoch_work(int(s), int(a), int(v))
+        for s, a, v in zip(epochs.states, epochs.actions, epochs.vectors, strict=True)
     ]
     timed = epochs[epochs["cpu_epoch"] >= MIN_TIMED_SECONDS]
     ratio = timed["cpu_epoch"] / timed["work"]
-    fitted = float(ratio.median())
+    fitted = float(ratio.quantile(PERCENTILE))
     print(f"{epochs['model'].nunique()} models tried exactly, {len(epochs)} epochs")
     print(
         f"CPU seconds per unit of work over the {len(timed)} epochs of at least "
-        f"{MIN_TIMED_SECONDS} s CPU: median {fitted:.3e}, quartiles "
+        f"{MIN_TIMED_SECONDS} s CPU: {PERCENTILE:.0%} percentile {fitted:.3e}, quartiles "
         f"{ratio.quantile(0.25):.3e} .. {ratio.quantile(0.75):.3e}"
     )
     constant = SECONDS_PER_WORK if seconds_per_work is None else seconds_per_work
@@ -133,7 +139,9 @@ def evaluate(path: Path, seconds_per_work: float | None) -> None:
     for name, run in epochs.groupby("model", sort=False):
         first = run.iloc[0]
         budget = planner.budget if not first.full else FULL_EXACT_BUDGET_SECONDS
-        forecast = ExactForecast(int(first.states), int(first.horizon), budget, constant)
+        forecast = ExactForecast(
+            int(first.states), int(first.actions), int(first.horizon), budget, constant
+        )
         stopped = None
         for stat in run.itertuples():
             forecast.add(int(stat.vectors), final=getattr(stat, "error", None) == 0.0)

@@ -47,19 +47,20 @@ AUTO_MAX_STATES = 25
 EXACT_BUDGET_SECONDS = 10.0  # per model: an exact solve forecast to cost more goes to grid
 FULL_EXACT_BUDGET_SECONDS = 2.0  # per full model: at most the budget above
 FULL_EXACT_MAX_STATES = 50  # larger full models go to the grid method directly
-#: CPU seconds of one unit of `epoch_work` on the project's 2-core machine: the median of
-#: CPU seconds / work over the 193 epochs of at least 0.1 s CPU of the 598 models
-#: `reproduce` tries exactly, each run to 3 times its budget, measured with
-#: `scripts/calibrate_planning.py gather` (CPU, not wall time, since the machine is
-#: shared: its load average was about 9 at the time)
-SECONDS_PER_WORK = 1.92e-8
+#: CPU seconds of one unit of `epoch_work` on the project's 2-core machine: the 30th
+#: percentile of CPU seconds / work over the 236 epochs of at least 0.05 s CPU of the 604
+#: models `reproduce` tries exactly, each run to its budget, measured with
+#: `scripts/calibrate_planning.py gather` (CPU, not wall time: the machine is shared).
+#: A low percentile, not the median, since wrongly stopping a solve that fits changes a
+#: result, while wrongly letting one run on costs time only (the guard ends it)
+SECONDS_PER_WORK = 1.04e-7
 #: how fast the forecast's growth slows: each epoch's growth factor is the previous one
-#: to this power (0: no more growth, 1: steady geometric growth); of 0.3 ... 0.7, 0.5
-#: stopped no model that would not fit and kept the waste of stopped runs small
+#: to this power (0: no more growth, 1: steady geometric growth); of 0.4 ... 0.6, 0.5
+#: stopped the fewest solves that fit for the fewest hopeless ones let run on
 GROWTH_DECAY = 0.5
 #: an exact run forecast to fit its budget is still stopped at this many times the budget
 #: of wall time (a guard against a badly wrong forecast, counted as a miss)
-GUARD_FACTOR = 10.0
+GUARD_FACTOR = 3.0
 
 Cache = SolutionCache | str | bool | None
 Solve = Callable[[AteModel], AlphaVectorPolicy]
@@ -184,15 +185,16 @@ def solver_for(
     raise AteError(f"unknown method {method!r} (methods: {', '.join(STRATEGIES)})")
 
 
-def epoch_work(states: int, vectors: int) -> float:
-    """Counted work of one exact epoch that ends with ``vectors`` vectors: vectors × states³.
+def epoch_work(states: int, actions: int, vectors: int) -> float:
+    """Counted work of one exact epoch that ends with ``vectors`` vectors: vectors × states
+    × actions.
 
-    Each vector of the new set is kept or dropped by about one linear program over the
-    states (or a cheaper test standing in for it); across the reproduction's models an
-    epoch's CPU time follows this product within a factor of about 3 (a finer count,
-    e.g. of the previous set's size, fitted no better).
+    Each vector is built and tested over the states in its action's cross sums, then again
+    in the union over the actions. Across the reproduction's models an epoch's CPU time
+    follows this product within a factor of about 3 (one standard deviation; finer
+    counts, with the previous set's size or the observations, fitted no better).
     """
-    return float(vectors) * float(states) ** 3
+    return float(vectors) * float(states) * float(actions)
 
 
 @dataclass
@@ -209,6 +211,7 @@ class ExactForecast:
     """
 
     states: int
+    actions: int
     horizon: int
     budget: float
     seconds_per_work: float = SECONDS_PER_WORK
@@ -219,7 +222,7 @@ class ExactForecast:
     @classmethod
     def of(cls, model: AteModel, budget: float) -> ExactForecast:
         """The forecast of one model's exact solve within ``budget`` seconds."""
-        return cls(model.pomdp.n_states, model.horizon, budget)
+        return cls(model.pomdp.n_states, len(model.pomdp.actions), model.horizon, budget)
 
     def add(self, vectors: int, final: bool = False) -> None:
         """Take in the vector count of the next finished epoch (``final``: the run stops
@@ -236,7 +239,7 @@ class ExactForecast:
     @property
     def spent_work(self) -> float:
         """Counted work of the epochs finished so far."""
-        return sum(epoch_work(self.states, n) for n in self.counts[1:])
+        return sum(epoch_work(self.states, self.actions, n) for n in self.counts[1:])
 
     @property
     def remaining_work(self) -> float:
@@ -248,7 +251,7 @@ class ExactForecast:
         for _ in range(self.epochs, self.horizon):
             growth *= GROWTH_DECAY
             vectors *= math.exp(growth)
-            work += epoch_work(self.states, round(vectors))
+            work += epoch_work(self.states, self.actions, round(vectors))
         return work
 
     @property
@@ -358,6 +361,7 @@ class Planner:
         constants = (
             SECONDS_PER_WORK,
             GROWTH_DECAY,
+            GUARD_FACTOR,
             FULL_EXACT_BUDGET_SECONDS,
             FULL_EXACT_MAX_STATES,
         )

@@ -145,11 +145,11 @@ def test_a_cached_exact_solution_does_not_change_the_decision(
 ) -> None:
     monkeypatch.setenv("ATEPOMDP_CACHE", str(tmp_path / "cache"))
     model = build_ate_model(learn_behaviours(layouts.load("sample")), "H", "D")
-    fresh = Planner(budget=10.0).attempt(model)[1]
-    assert fresh.decision == "grid"  # its sets grow fast: stopped after a few epochs
+    fresh = Planner(budget=1.0).attempt(model)[1]
+    assert fresh.decision == "grid"  # forecast at over 1 s: stopped after a few epochs
     # someone solves it exactly to the end, into the same cache
     PomdpSolve("incprune", horizon=model.horizon, controller=False).solve(model.pomdp)
-    planned = Planner(budget=10.0).plan(model)
+    planned = Planner(budget=1.0).plan(model)
     assert planned.method == "grid"
     assert planned.outcome.decision == "grid"
     assert planned.outcome.epochs == fresh.epochs
