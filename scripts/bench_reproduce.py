@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -37,16 +38,20 @@ VENDORED = ROOT / "vendor" / "pomdp-solve" / "build" / "pomdp-solve"
 SNAPSHOT = ROOT / "scripts" / "snapshot_outputs.py"
 
 
-def run(out: Path, cache: Path, solver: Path, args: list[str]) -> tuple[float, str]:
-    """Run the command once; its wall time and its summary output."""
+def run(out: Path, cache: Path, solver: Path, args: list[str]) -> tuple[float, float, str]:
+    """Run the command once; its wall time, its CPU time (itself and every process it
+    started) and its summary output."""
     env = dict(os.environ, ATEPOMDP_CACHE=str(cache), ATEPOMDP_POMDP_SOLVE=str(solver))
     command = [sys.executable, "-m", "atepomdp", "reproduce", "--out", str(out), *args]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     began = time.perf_counter()
     done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
     seconds = time.perf_counter() - began
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     if done.returncode != 0:
         sys.exit(f"reproduce failed ({done.returncode}):\n{done.stdout}\n{done.stderr}")
-    return seconds, done.stdout.strip()
+    return seconds, cpu, done.stdout.strip()
 
 
 def load() -> str:
@@ -88,6 +93,7 @@ def main() -> None:
             solver = Path(scratch) / "pomdp-solve"
             shutil.copy2(VENDORED, solver)
         colds: list[float] = []
+        cold_cpu: list[float] = []
         outs: list[Path] = []
         output = ""
         for i in range(options.cold):
@@ -95,24 +101,35 @@ def main() -> None:
             for folder in (out, cache):
                 shutil.rmtree(folder, ignore_errors=True)
             before = load()
-            seconds, output = run(out, cache, solver, args)
+            seconds, cpu, output = run(out, cache, solver, args)
             colds.append(seconds)
+            cold_cpu.append(cpu)
             outs.append(out)
-            print(f"cold {i}: {seconds:7.1f} s  (load before: {before})", flush=True)
+            print(
+                f"cold {i}: {seconds:7.1f} s, {cpu:7.1f} s CPU  (load before: {before})", flush=True
+            )
         print(f"last cold run's output:\n{output}\n")
         warms: list[float] = []
+        warm_cpu: list[float] = []
         for i in range(options.warm):
             before = load()
-            seconds, output = run(outs[-1], root / f"cache-{options.cold - 1}", solver, args)
+            seconds, cpu, output = run(outs[-1], root / f"cache-{options.cold - 1}", solver, args)
             warms.append(seconds)
-            print(f"warm {i}: {seconds:7.1f} s  (load before: {before})", flush=True)
+            warm_cpu.append(cpu)
+            print(
+                f"warm {i}: {seconds:7.1f} s, {cpu:7.1f} s CPU  (load before: {before})", flush=True
+            )
         if warms:
             print(f"last warm run's output:\n{output}\n")
         print(
-            f"cold median: {statistics.median(colds):7.1f} s over {len(colds)} runs (target 120 s)"
+            f"cold median: {statistics.median(colds):7.1f} s, "
+            f"{statistics.median(cold_cpu):7.1f} s CPU over {len(colds)} runs (target 120 s)"
         )
         if warms:
-            print(f"warm median: {statistics.median(warms):7.1f} s over {len(warms)} runs")
+            print(
+                f"warm median: {statistics.median(warms):7.1f} s, "
+                f"{statistics.median(warm_cpu):7.1f} s CPU over {len(warms)} runs"
+            )
         print("(a shared machine: compare the load averages above before reading the times)\n")
         table = pd.read_csv(outs[-1] / "solver.csv")
         if not table.empty:

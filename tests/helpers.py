@@ -218,6 +218,32 @@ def run_cli_process(
     )
 
 
+def alive(pid: int) -> bool:
+    """Whether a process of this id runs (a zombie does not count); Linux only."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state != "Z"
+
+
+def children_named(name: str) -> list[int]:
+    """The ids of this process's running children whose program is ``name``; Linux only."""
+    found = []
+    for entry in os.scandir("/proc"):
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = Path(entry.path, "stat").read_text()
+        except OSError:
+            continue
+        program, rest = stat[stat.index("(") + 1 : stat.rindex(")")], stat[stat.rindex(")") + 2 :]
+        state, parent = rest.split()[:2]
+        if program == name and int(parent) == os.getpid() and state != "Z":
+            found.append(int(entry.name))
+    return found
+
+
 def run_solver(argv: list[str], cwd: Path) -> tuple[subprocess.CompletedProcess[str], float]:
     """Run the solver binary, returning the finished process and its wall time."""
     start = time.perf_counter()

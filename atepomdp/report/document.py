@@ -138,6 +138,7 @@ def _solver_section(solver: pd.DataFrame) -> list[str]:
         "|V_grid(b) − V_exact(b)| over those beliefs, computed for the largest model of "
         "each perspective where exact incprune finished. Every model is in `solver.csv`.",
         "",
+        *_decision_counts(solver),
         "| layout | variant | models | incprune | grid | vectors (max) | seconds (sum) "
         "| largest check |",
         "|---|---|---:|---:|---:|---:|---:|---:|",
@@ -167,6 +168,27 @@ def _solver_section(solver: pd.DataFrame) -> list[str]:
     for row in shown.itertuples(index=False):
         lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
     return lines
+
+
+def _decision_counts(solver: pd.DataFrame) -> list[str]:
+    """The exact-or-grid rule's decisions in a sentence: exact, stopped, not tried, misses."""
+    if not {"decision", "predicted", "miss", "exact_seconds"} <= set(solver.columns):
+        return []
+    grid = solver["decision"] == "grid"
+    miss = solver["miss"].astype(str).str.lower().eq("true")
+    untried = grid & solver["predicted"].isna()
+    stopped = grid & ~untried & ~miss
+    spent = float(solver.loc[stopped, "exact_seconds"].sum())
+    misses = int(miss.sum())
+    return [
+        f"Of the {len(solver)} models, {int((~grid).sum())} were solved exactly and "
+        f"{int(grid.sum())} by the grid: {int(stopped.sum())} stopped by the forecast "
+        f"({spent:.1f} s of exact epochs in all), {int(untried.sum())} not tried (full "
+        f"models of more than {FULL_EXACT_MAX_STATES} states), and {misses} "
+        f"{'miss' if misses == 1 else 'misses'} (exact runs forecast to fit that the "
+        "guard or a solver limit stopped).",
+        "",
+    ]
 
 
 def _fmt(value: object) -> str:

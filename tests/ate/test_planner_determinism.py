@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers import children_named
 
 from atepomdp import layouts
 from atepomdp.ate.build import build_ate_model
@@ -47,22 +48,6 @@ class Throttle:
         self._thread.join()
 
     @staticmethod
-    def _solvers() -> list[int]:
-        """The ids of this process's children running pomdp-solve."""
-        me, found = os.getpid(), []
-        for entry in os.scandir("/proc"):
-            if not entry.name.isdigit():
-                continue
-            try:
-                stat = Path(entry.path, "stat").read_text()
-            except OSError:
-                continue
-            name, rest = stat[stat.index("(") + 1 : stat.rindex(")")], stat[stat.rindex(")") + 2 :]
-            if name == "pomdp-solve" and int(rest.split()[1]) == me:
-                found.append(int(entry.name))
-        return found
-
-    @staticmethod
     def _signal(pids: set[int], sig: signal.Signals) -> set[int]:
         """Send ``sig`` to each process; the ones still there."""
         alive = set()
@@ -76,7 +61,7 @@ class Throttle:
         known: set[int] = set()
         while not self._done.is_set():
             known = self._signal(known, signal.SIGSTOP)
-            known |= self._signal(set(self._solvers()) - known, signal.SIGSTOP)
+            known |= self._signal(set(children_named("pomdp-solve")) - known, signal.SIGSTOP)
             time.sleep(0.02)
             known = self._signal(known, signal.SIGCONT)
             time.sleep(0.002)

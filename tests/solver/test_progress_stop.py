@@ -2,16 +2,19 @@
 
 A fake solver that prints one epoch and then would run for a minute shows the plumbing
 (the exception comes back within seconds and the process is gone); the vendored solver
-on a model whose sets grow fast shows that a stopped run leaves nothing in the cache.
+on a model whose sets grow fast shows that a stopped run leaves no process, no scratch
+folder and nothing in the cache.
 """
 
 from __future__ import annotations
 
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import pytest
+from helpers import alive, children_named
 
 from atepomdp import layouts
 from atepomdp.ate.build import build_ate_model
@@ -34,15 +37,6 @@ print("Epoch: 2...9 vectors in 60.00 secs. (60.00 total) (err=inf)", flush=True)
 """
 
 
-def _alive(pid: int) -> bool:
-    """Whether a process of this id still runs (a zombie counts as gone)."""
-    try:
-        with open(f"/proc/{pid}/stat") as stat:
-            return stat.read().split(")")[-1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False
-
-
 def _stop(stat: EpochStat) -> None:
     raise SolveStopped(f"seen epoch {stat.epoch}")
 
@@ -61,22 +55,35 @@ def test_a_raising_callback_kills_the_run_at_once(
         solver.solve(tiger(), progress=_stop)
     assert time.perf_counter() - began < 20  # not the fake's 60 s
     pid = int((tmp_path / "pid").read_text())
-    assert not _alive(pid)
+    assert not alive(pid)
 
 
-def test_a_stopped_exact_solve_is_not_cached(tmp_path: Path, solver_binary: Path) -> None:
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_a_stopped_exact_solve_leaves_no_files_and_no_process(
+    tmp_path: Path, solver_binary: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     layout = layouts.load("6x6")
-    model = build_ate_model(learn_behaviours(layout), "H", "D")  # 6, 389, 6053, ... vectors
+    model = build_ate_model(learn_behaviours(layout), "H", "D")  # 6, 437, 4469, ... vectors
     cache = SolutionCache(tmp_path / "cache")
+    scratch = tmp_path / "scratch"  # where the run's temporary folder is made
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     seen: list[EpochStat] = []
+    running: list[int] = []
 
     def stop_at_two(stat: EpochStat) -> None:
         seen.append(stat)
+        running.extend(children_named("pomdp-solve"))
         if stat.epoch == 2:
+            assert any(scratch.iterdir())  # the run's folder is there while it runs
             raise SolveStopped("enough")
 
     solver = PomdpSolve("incprune", horizon=model.horizon, cache=cache, controller=False)
     with pytest.raises(SolveStopped):
         solver.solve(model.pomdp, progress=stop_at_two)
     assert [s.epoch for s in seen] == [1, 2]
-    assert not cache.folder.exists() or not any(cache.folder.iterdir())
+    assert running  # the solver was seen running, and is gone now
+    assert not [pid for pid in set(running) if alive(pid)]
+    assert not children_named("pomdp-solve")
+    assert not any(scratch.iterdir())  # its folder is removed
+    assert not cache.folder.exists() or not any(cache.folder.iterdir())  # nothing cached
