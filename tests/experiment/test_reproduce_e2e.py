@@ -125,6 +125,14 @@ def test_files_and_structure(run: tuple[Path, str]) -> None:
         assert on["states"] == off["states"] and on["observations"] > off["observations"]
     report = (out / "report.md").read_text()
     assert report.count("| two-starts | ate-d | ") == 4  # D: 2 beliefs x off/on
+    # the rule's decisions in a sentence, counted from the table independently
+    grid = solver["decision"] == "grid"
+    untried = grid & solver["predicted"].isna()
+    assert (
+        f"Of the {len(solver)} models, {(~grid).sum()} were solved exactly and {grid.sum()} "
+        f"by the grid: {(grid & ~untried).sum()} stopped by the forecast"
+    ) in report
+    assert f"{untried.sum()} not tried" in report and "and 0 misses" in report
     for heading in (
         "## Solved models",
         "## Sample gridworld against the dissertation",
