@@ -59,8 +59,10 @@ SECONDS_PER_WORK = 1.04e-7
 #: stopped the fewest solves that fit for the fewest hopeless ones let run on
 GROWTH_DECAY = 0.5
 #: an exact run forecast to fit its budget is still stopped at this many times the budget
-#: of wall time (a guard against a badly wrong forecast, counted as a miss)
-GUARD_FACTOR = 3.0
+#: of wall time (a guard against a badly wrong forecast, counted as a miss). Generous, so
+#: that on a loaded machine a solve of a few CPU seconds still finishes: at 3 times, five
+#: 7x7 S models of 7 to 8 s CPU ran into it at a load average of 10 on the 2 cores
+GUARD_FACTOR = 5.0
 
 Cache = SolutionCache | str | bool | None
 Solve = Callable[[AteModel], AlphaVectorPolicy]
