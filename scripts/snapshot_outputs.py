@@ -14,9 +14,10 @@ store's folder is named by the code's version, so its name is masked too.
     .venv/bin/python scripts/snapshot_outputs.py --compare BEFORE AFTER
 
 Which models `reproduce` solves exactly is decided by counted work, not by the clock, so
-two runs of the same code choose alike; `--decisions` still starts the run with an
-earlier run's remembered choices (its `methods.json`), e.g. to compare across a change of
-the rule's constants.
+two runs of the same code choose alike (but for a miss: an exact run forecast to fit that
+the wall-clock guard stopped, which `solver.csv` marks); `--decisions` still starts the
+run with an earlier run's remembered choices (its `methods.json`), e.g. to compare across
+a change of the rule's constants.
 """
 
 from __future__ import annotations
