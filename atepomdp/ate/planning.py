@@ -425,8 +425,13 @@ class Planner:
         except SolveStopped:
             return None, forecast.outcome(time.perf_counter() - began)
         except SolverError as exc:  # the guard's time limit, or e.g. the memory limit
-            what = "the guard's time limit" if isinstance(exc, SolverTimeLimit) else "a failure"
-            reason = f"forecast to fit, stopped by {what}: {str(exc).splitlines()[0]}"
+            # the reason names no wall time (`exact_seconds` has it), so that identical runs
+            # that miss alike write the same line
+            if isinstance(exc, SolverTimeLimit):
+                limit = GUARD_FACTOR * budget
+                reason = f"forecast to fit, stopped by the guard's {limit:g} s time limit"
+            else:
+                reason = f"forecast to fit, stopped by a failure: {str(exc).splitlines()[0]}"
             seconds = time.perf_counter() - began
             return None, ExactOutcome(
                 "grid", forecast.peak_seconds, forecast.epochs, seconds, True, reason
