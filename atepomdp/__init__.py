@@ -34,6 +34,9 @@ _PUBLIC: dict[str, str] = {
     "PomdpSolve": "atepomdp.solver.pomdpsolve",
     "Solution": "atepomdp.solver.pomdpsolve",
     "SolutionCache": "atepomdp.solver.cache",
+    "Stage": "atepomdp.solver.stages",
+    "StagedSolution": "atepomdp.solver.stages",
+    "solve_stages": "atepomdp.solver.stages",
     "AlphaVectors": "atepomdp.pomdp.policy",
     "AlphaVectorPolicy": "atepomdp.pomdp.policy",
     "PolicyGraph": "atepomdp.pomdp.policy",
@@ -47,6 +50,8 @@ _PUBLIC: dict[str, str] = {
     "random_layout": "atepomdp.layouts.generator",
     "build_ate_model": "atepomdp.ate.build",
     "build_full_ate_model": "atepomdp.ate.build",
+    "robust_ate_model": "atepomdp.ate.build",
+    "path_distribution": "atepomdp.behaviours",
     "evaluate": "atepomdp.pomdp.evaluation",
     "evaluate_exact": "atepomdp.pomdp.evaluation",
     "regret": "atepomdp.pomdp.evaluation",
@@ -75,6 +80,8 @@ __all__ = [
     "Solution",
     "SolutionCache",
     "SolverError",
+    "Stage",
+    "StagedSolution",
     "TabularPOMDP",
     "__version__",
     "b_full",
@@ -91,13 +98,16 @@ __all__ = [
     "layouts",
     "learn_behaviours",
     "parse_pomdp",
+    "path_distribution",
     "random_layout",
     "read_alpha",
     "read_model",
     "read_pg",
     "read_pomdp",
     "regret",
+    "robust_ate_model",
     "sample_belief_space",
+    "solve_stages",
     "stepthrough",
     "write_alpha",
     "write_model",
@@ -131,6 +141,7 @@ if TYPE_CHECKING:
     from atepomdp.pomdp.stepthrough import history, stepthrough
     from atepomdp.solver.cache import SolutionCache
     from atepomdp.solver.pomdpsolve import PomdpSolve, Solution
+    from atepomdp.solver.stages import Stage, StagedSolution, solve_stages
 
 
 def __getattr__(name: str) -> Any:

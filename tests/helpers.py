@@ -26,7 +26,7 @@ import os
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -36,6 +36,7 @@ import numpy as np
 
 from atepomdp import layouts
 from atepomdp.behaviours import Behaviours, learn_behaviours
+from atepomdp.layouts import Layout
 from atepomdp.pomdp.model import TabularPOMDP
 from atepomdp.pomdp.policy import IMPOSSIBLE, AlphaVectors, PolicyGraphFile
 
@@ -260,6 +261,170 @@ def load_script(name: str) -> ModuleType:
     sys.modules[spec.name] = module  # dataclasses look their module up
     spec.loader.exec_module(module)
     return module
+
+
+def person_actions(trace: Sequence[str]) -> list[str]:
+    """The actions a participant takes to do what the simulated person of a ``--trace``
+    did: the task it selected (``-> A``), the move it made, or ``warn`` / ``idle``."""
+    actions = []
+    for line in trace:
+        if "|" not in line:
+            continue  # the closing line
+        person = line.split("|")[1].split(":", 1)[1].split()
+        kind = person[0]
+        if kind == "think":
+            actions.append(person[2])
+        elif kind == "act":
+            actions.append(person[1].rstrip(":"))
+        else:
+            actions.append(kind)
+    return actions
+
+
+def toward(cell: tuple[int, int], goal: tuple[int, int]) -> str:
+    """The participants' way in the play tests: the vertical leg first, then the
+    horizontal, then ``collect`` on the goal."""
+    (row, col), (goal_row, goal_col) = cell, goal
+    if row != goal_row:
+        return "down" if goal_row > row else "up"
+    if col != goal_col:
+        return "right" if goal_col > col else "left"
+    return "collect"
+
+
+def finish(session: object) -> None:
+    """Play a `PlaySession`'s episode to its end: the first task offered, then `toward`
+    its object; warn and idle when the loop says."""
+    episode = session.episode  # type: ignore[attr-defined]
+    body = session.participant.body  # type: ignore[attr-defined]
+    while not episode.done:
+        if session.turn() != "act":  # type: ignore[attr-defined]
+            session.act(session.options()[0])  # type: ignore[attr-defined]
+        else:
+            session.act(toward(body.cell, episode.world.layout.objects[body.task]))  # type: ignore[attr-defined]
+
+
+def record_session(sample: object, path: Path, episodes: int, **config: object) -> object:
+    """A `PlaySession` of ``config`` on Sample played to its end with `finish`, each
+    episode recorded in ``path``."""
+    from atepomdp.play.record import append_record
+    from atepomdp.play.session import PlaySession
+    from atepomdp.simulation.loop import SimulationConfig
+
+    layout, behaviours = sample  # type: ignore[misc]
+    session = PlaySession(
+        layout,
+        SimulationConfig(episodes=episodes, **config),  # type: ignore[arg-type]
+        behaviours,
+        on_record=lambda record: append_record(path, record),
+    )
+    for episode in range(episodes):
+        finish(session)
+        if episode < episodes - 1:
+            session.next_episode()
+    return session
+
+
+def vertical_first(layout: Layout, place: str, task: str) -> tuple[str, ...]:
+    """The way that walks the vertical leg first, then the horizontal, then collects."""
+    (row, col), (goal_row, goal_col) = layout.cell_of(place), layout.objects[task]
+    vertical = ["down" if goal_row > row else "up"] * abs(goal_row - row)
+    horizontal = ["right" if goal_col > col else "left"] * abs(goal_col - col)
+    return (*vertical, *horizontal, "collect")
+
+
+def play_walking(
+    sample: object,
+    path: Path,
+    way: Callable[[str, str], Sequence[str]],
+    episodes: int,
+    seed: int = 0,
+    team: str = "distance",
+) -> object:
+    """A recorded `PlaySession` whose person walks ``way(place, task)`` to the first free
+    task, each episode appended to ``path``."""
+    from atepomdp.play.record import append_record
+    from atepomdp.play.session import PlaySession
+    from atepomdp.simulation.loop import SimulationConfig
+
+    layout, behaviours = sample  # type: ignore[misc]
+    config = SimulationConfig(team=team, episodes=episodes, seed=seed)
+    session = PlaySession(layout, config, behaviours, on_record=lambda r: append_record(path, r))
+    for episode in range(episodes):
+        place, moves = session.episode.start, []
+        while not session.episode.done:
+            turn = session.turn()
+            if turn == "think":
+                task = session.options()[0]
+                moves = list(way(place, task))
+                session.act(task)
+            elif turn == "act":
+                move = moves.pop(0)
+                session.act(move)
+                if move == "collect":
+                    place = session.participant.body.place
+            else:
+                session.act(turn)
+        if episode < episodes - 1:
+            session.next_episode()
+    return session
+
+
+class PlayServerProcess:
+    """`atepomdp play ARGS --port 0` in a process of its own, its address read from the
+    line it prints; `post`/`get` talk to it; `kill` sends a signal; stopped on exit."""
+
+    def __init__(self, args: Sequence[str], env: dict[str, str] | None = None) -> None:
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "atepomdp", "play", *args, "--port", "0"],
+            env={**os.environ, **(env or {})},
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        assert self.process.stdout is not None
+        line = self.process.stdout.readline()
+        while line and "http://" not in line and not line.startswith("Error"):
+            line = self.process.stdout.readline()  # what it says before its address
+        if "http://" not in line:
+            self.process.kill()
+            _, err = self.process.communicate(timeout=30)
+            raise AssertionError(f"the play server did not start: {line!r} {err!r}")
+        self.url = line[line.index("http://") :].split()[0]
+
+    def request(self, path: str, body: dict[str, object] | None = None) -> dict[str, object]:
+        """GET (no body) or POST ``path``; the JSON answer (an error's too)."""
+        import json
+        import urllib.error
+        import urllib.request
+
+        data = None if body is None else json.dumps(body).encode()
+        request = urllib.request.Request(
+            self.url.rstrip("/") + path, data=data, headers={"Content-Type": "application/json"}
+        )
+        try:
+            with urllib.request.urlopen(request, timeout=120) as answer:
+                return json.loads(answer.read())  # type: ignore[no-any-return]
+        except urllib.error.HTTPError as error:
+            return {"status": error.code, **json.loads(error.read())}
+
+    def act(self, action: str) -> dict[str, object]:
+        """One step with ``action`` at the step the server is at."""
+        state = self.request("/state")
+        return self.request("/act", {"action": action, "t": state["t"]})
+
+    def kill(self, signum: int) -> None:
+        """Send ``signum`` and wait for the process to end."""
+        self.process.send_signal(signum)
+        self.process.wait(timeout=60)
+
+    def __enter__(self) -> PlayServerProcess:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+        self.process.communicate(timeout=60)
 
 
 # --------------------------------------------------------------------------- values by numpy

@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from atepomdp.behaviours import Behaviours, Trajectory
-from atepomdp.gridworld import Cell, Move
+from atepomdp.errors import SimulationError
+from atepomdp.gridworld import Cell, Move, step
 from atepomdp.layouts import Layout
 
 #: the episode's task order: any, or the arranged order the teammates must keep
@@ -36,6 +37,20 @@ class Body:
 
 
 @dataclass(frozen=True)
+class Sight:
+    """What a robot sees of one person in step t: its move label (None when it did not
+    act; ``stay`` when it stood still), its cell before and after, where its current
+    trajectory started and how many of its moves were done before this step."""
+
+    name: str
+    observation: str | None
+    cell: Cell
+    previous_cell: Cell
+    place: str
+    k: int
+
+
+@dataclass(frozen=True)
 class View:
     """What a teammate is shown at its turn in step t (the person has already moved).
 
@@ -43,6 +58,7 @@ class View:
     warned or idled. ``person_place`` and ``person_k`` are where the person's current
     trajectory started and how many of its moves were done before this step (the robot's
     "counting time steps" of b_partial, and the true perspective a reset re-initialises to).
+    With several people ``sights`` holds what it sees of each.
     """
 
     t: int
@@ -53,6 +69,7 @@ class View:
     person_previous_cell: Cell
     person_place: str
     person_k: int
+    sights: tuple[Sight, ...] = ()  # every person's, the observed one (above) first
 
 
 class World:
@@ -95,24 +112,37 @@ class World:
             return f"out of order (next is {self.next_in_order()})"
         return None
 
-    def claim(self, body: Body, task: str) -> None:
-        """``body`` takes ``task``: its trajectory from where it stands starts."""
+    def claim(self, body: Body, task: str, trajectory: Trajectory | None = None) -> None:
+        """``body`` takes ``task``: its trajectory from where it stands (the learned one
+        unless given) starts."""
         self.claims[task] = body.name
         self.events.append((self.t, body.name, "claim", task))
         body.task = task
-        body.trajectory = self.behaviours.of(body.place, task)
+        body.trajectory = trajectory or self.behaviours.of(body.place, task)
         body.progress = 0
 
-    def act(self, body: Body) -> Move:
-        """One move of ``body``'s trajectory; `collect` completes the task."""
+    def act(self, body: Body, move: Move | None = None) -> Move:
+        """One move of ``body``'s trajectory, or the ``move`` it chose itself (a
+        participant walks its own way); `collect` completes the task."""
         assert body.trajectory is not None and body.task is not None
         trajectory = body.trajectory
-        move = trajectory.moves[body.progress]
-        body.progress += 1
-        if body.progress < len(trajectory):
-            body.cell = trajectory.cells[body.progress]
+        if move is None:
+            move = trajectory.moves[body.progress]
+            body.progress += 1
+            if body.progress < len(trajectory):
+                body.cell = trajectory.cells[body.progress]
+            if move == Move.COLLECT:
+                body.cell = trajectory.end
+        else:
+            target = self.layout.objects[body.task]
+            if move == Move.COLLECT and body.cell != target:
+                raise SimulationError(
+                    f"{body.name} cannot collect {body.task} at {body.cell}: it is at {target}"
+                )
+            body.progress += 1
+            if move != Move.COLLECT:
+                body.cell = step(body.cell, move, self.layout.n_rows, self.layout.n_cols)
         if move == Move.COLLECT:
-            body.cell = trajectory.end
             self.completed[body.task] = body.name
             del self.claims[body.task]
             self.events.append((self.t, body.name, "complete", body.task))
