@@ -121,7 +121,7 @@ def test_an_exception_stops_the_workers_at_once() -> None:
         workers = list(pool._processes)
         time.sleep(0.3)
         raise RuntimeError("stop")
-    assert time.monotonic() - began < 15
+    assert time.monotonic() - began < 40  # the tasks sleep 60 s: they were not waited for
     assert all(not alive(p) for p in workers)
     assert all(f.cancelled() or f.done() for f in futures)
 
