@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -100,6 +101,20 @@ def copy_file(source: str | os.PathLike[str], target: str | os.PathLike[str]) ->
     """Copy ``source`` to ``target`` atomically (the target's folder is created)."""
     Path(target).parent.mkdir(parents=True, exist_ok=True)
     return write_bytes(target, Path(source).read_bytes())
+
+
+#: the name of a writer's temporary beside its target: `.TARGET.` and mkstemp's 8 characters
+_TEMPORARY_NAME = re.compile(r"\..+\.[a-z0-9_]{8}")
+
+
+def leftover_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
+    """The writers' temporaries anywhere under ``folder``: what a process killed mid-write
+    (a SIGKILL runs no clean-up) leaves behind, for the folder's owner to remove."""
+    found = []
+    for path in sorted(Path(folder).rglob(".*")):
+        if path.is_file() and not path.is_symlink() and _TEMPORARY_NAME.fullmatch(path.name):
+            found.append(path)
+    return found
 
 
 def _write(path: str | os.PathLike[str], fill: Callable[[IO[bytes]], object]) -> Path:

@@ -7,10 +7,12 @@ replace) unless ``force``; refuses a folder with a symbolic link to a folder any
 written through); and takes an exclusive lock (`LOCK_NAME`, released however the process
 ends), so a second run into the same folder stops at once with a message instead of
 racing the first. A folder it takes gets a manifest at once (marked unfinished), so a run
-killed before its end resumes without --force. `Claim.finish(produced, facts)` removes
-the files the previous run's manifest listed that this run did not produce (stale tables
-and figures never sit beside a report that does not describe them) and writes the
-manifest (`MANIFEST_NAME`): the run's facts and every file it produced.
+killed before its end resumes without --force; the temporaries of a run killed mid-write
+(a SIGKILL runs no clean-up) are removed when the next run takes the folder.
+`Claim.finish(produced, facts)` removes the files the previous run's manifest listed that
+this run did not produce (stale tables and figures never sit beside a report that does
+not describe them) and writes the manifest (`MANIFEST_NAME`): the run's facts and every
+file it produced.
 """
 
 from __future__ import annotations
@@ -98,6 +100,9 @@ def claim(out: Path, force: bool = False) -> Iterator[Claim]:
             ) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        if previous is not None:  # a run killed mid-write left its temporaries here
+            for leftover in _io.leftover_temporaries(out):
+                leftover.unlink(missing_ok=True)
         if previous is None:  # ours from now on, even if this run is killed before its end
             record = {"kind": KIND, "state": "unfinished", "files": [], "removed": []}
             _io.write_text(out / MANIFEST_NAME, json.dumps(record, indent=1) + "\n")

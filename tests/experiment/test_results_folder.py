@@ -187,3 +187,23 @@ def test_reproduce_owns_its_folder(tmp_path: Path) -> None:
     assert all((out / name).is_file() for name in record["files"])
     assert record["plan"]["collision_costs"] == [1]
     assert (out / "notes.txt").read_text() == "mine"
+
+
+def test_a_killed_writers_temporaries_are_removed_by_the_next_run(tmp_path: Path) -> None:
+    """A SIGKILL mid-write leaves the atomic writer's temporary (made here as the writer
+    makes it, by mkstemp beside its target); the next run into the folder removes it and
+    keeps every other file, dotfiles of the same look but not the writer's included."""
+    import tempfile
+
+    out = tmp_path / "out"
+    with claim(out) as held:
+        held.finish(written(out, "figures/a.png"), {"command": "test"})
+    fd, left = tempfile.mkstemp(dir=out / "figures", prefix=".fidelity-z.png.")
+    os.close(fd)
+    kept = [out / ".notes", out / "figures" / ".a.png.too-long-to-be-ours"]
+    for path in kept:
+        path.write_text("mine")
+    with claim(out):
+        assert not Path(left).exists()
+        assert all(path.read_text() == "mine" for path in kept)
+        assert (out / "figures" / "a.png").is_file()
