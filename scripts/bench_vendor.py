@@ -190,6 +190,13 @@ def main() -> int:
         print_table(method_table(args.binary, args.repeat, args.time_limit))
         return 0
     cases = [] if args.no_classic else list(CASES)
+    if cases and not (reference_dir() / "problems").is_dir():
+        print(
+            f"the classic problems are skipped: no reference folder at {reference_dir()} "
+            "(set ATEPOMDP_REFERENCE=DIR); --methods benchmarks the project's own problems",
+            file=sys.stderr,
+        )
+        cases = []
     for folder in args.ate:
         cases += ate_cases(folder, args.time_limit)
     if not args.binary.is_file():

@@ -15,6 +15,7 @@ work="${WORK:-$repo/build/fuzz-parser}"
 command -v clang >/dev/null 2>&1 || { echo "clang is missing: apt-get install clang" >&2; exit 1; }
 make -s -C "$solver" fuzz
 mkdir -p "$work/corpus" "$work/crashes"
+[ -d "$reference/problems" ] || echo "no reference folder at $reference: seeding from the project's own files only"
 for f in "$repo"/tests/data/problems/*.POMDP "$repo"/tests/data/bad_pomdp/* \
          "$reference"/problems/*.POMDP "$reference"/malformed/*.POMDP; do
     [ -f "$f" ] && cp -n "$f" "$work/corpus/" 2>/dev/null || true
