@@ -194,3 +194,19 @@ def bank_for(
         preference=preference,
         location_observations="loc" in flags,
     )
+
+
+def banks_on_demand(
+    behaviours: Behaviours, solve: Solve | None = None
+) -> Callable[[str], AtePolicies | FullAtePolicies]:
+    """One layout's banks by name (`bank_for`), each made on first use and then shared:
+    what a simulation's ``policies`` takes."""
+    banks: dict[str, AtePolicies | FullAtePolicies] = {}
+
+    def policies(name: str) -> AtePolicies | FullAtePolicies:
+        """The bank of that name, made on first use."""
+        if name not in banks:
+            banks[name] = bank_for(behaviours, name, solve=solve)
+        return banks[name]
+
+    return policies

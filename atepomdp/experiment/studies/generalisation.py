@@ -21,8 +21,7 @@ from typing import Any, ClassVar
 
 import pandas as pd
 
-from atepomdp.ate.bank import bank_for
-from atepomdp.ate.model import AteModel
+from atepomdp.ate.bank import banks_on_demand
 from atepomdp.ate.planning import STRATEGIES, solver_for
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.errors import ExperimentError
@@ -30,7 +29,6 @@ from atepomdp.experiment.grid import Configuration, configuration_seed
 from atepomdp.experiment.runner import RESULT_COLUMNS, tidy
 from atepomdp.experiment.studies.kinds import StudyKind, Task, register
 from atepomdp.layouts.generator import random_layout
-from atepomdp.pomdp.protocols import PolicyBank
 from atepomdp.simulation import teams
 from atepomdp.simulation.loop import SimulationConfig, simulate
 from atepomdp.simulation.world import ORDERS
@@ -150,13 +148,7 @@ class GeneralisationStudy(StudyKind):
         )
         behaviours = learn_behaviours(layout)
         solve = solver_for(self.method, cache=None)
-        banks: dict[str, PolicyBank[AteModel]] = {}
-
-        def policies(name: str) -> PolicyBank[AteModel]:
-            """This layout's bank of that name, made on first use and shared."""
-            if name not in banks:
-                banks[name] = bank_for(behaviours, name, solve=solve)
-            return banks[name]
+        policies = banks_on_demand(behaviours, solve)
 
         frames = []
         for config in self.configurations(layout.name):

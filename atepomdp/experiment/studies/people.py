@@ -24,7 +24,7 @@ from typing import Any, ClassVar
 import pandas as pd
 
 from atepomdp import layouts
-from atepomdp.ate.bank import RobustAtePolicies, bank_for
+from atepomdp.ate.bank import RobustAtePolicies, bank_for, banks_on_demand
 from atepomdp.ate.model import AteModel
 from atepomdp.ate.planning import STRATEGIES, solver_for
 from atepomdp.behaviours import learn_behaviours, path_distribution
@@ -249,13 +249,7 @@ class PeopleStudy(StudyKind):
         layout = layouts.load(task.params["layout"])
         behaviours = learn_behaviours(layout)
         solve = solver_for(self.method, cache=None)
-        banks: dict[str, PolicyBank[AteModel]] = {}
-
-        def policies(name: str) -> PolicyBank[AteModel]:
-            """This layout's bank of that name, made on first use and shared."""
-            if name not in banks:
-                banks[name] = bank_for(behaviours, name, solve=solve)
-            return banks[name]
+        policies = banks_on_demand(behaviours, solve)
 
         frames = []
         for team in self.teams:
