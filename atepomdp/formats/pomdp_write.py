@@ -14,6 +14,8 @@ entries, not with |S|².
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import os
 from collections import Counter
 from pathlib import Path
@@ -44,11 +46,20 @@ def fixed(value: float) -> str:
     >>> fixed(1.0), fixed(-100.0), fixed(1e-06), fixed(1 / 3)
     ('1.0', '-100.0', '0.000001', '0.3333333333333333')
     """
-    return np.format_float_positional(float(value) + 0.0, unique=True, trim="0")
+    return _fixed(float(value) + 0.0)  # + 0.0: -0.0 is written as 0.0
+
+
+@functools.lru_cache(maxsize=4096)
+def _fixed(value: float) -> str:
+    """`fixed` of a float (a model's few distinct numbers recur on many lines)."""
+    return np.format_float_positional(value, unique=True, trim="0")
 
 
 def format_pomdp(model: TabularPOMDP | SparsePOMDP) -> str:
     """The text of the ``.POMDP`` file for ``model`` (validated first: ModelError if bad).
+
+    The last texts made are remembered by the model's content, so a model written, keyed
+    and handed to the solver costs one formatting, not three.
 
     Args:
         model: the model to write.
@@ -56,6 +67,47 @@ def format_pomdp(model: TabularPOMDP | SparsePOMDP) -> str:
     Returns:
         The file's text; `parse_pomdp` of it gives the model back exactly.
     """
+    key = _content_key(model)
+    text = _TEXTS.get(key)
+    if text is None:
+        text = _format(model)
+        _TEXTS[key] = text
+        while len(_TEXTS) > _REMEMBERED:
+            del _TEXTS[next(iter(_TEXTS))]
+    return text
+
+
+#: how many model texts `format_pomdp` remembers (a solving worker needs one at a time)
+_REMEMBERED = 16
+_TEXTS: dict[bytes, str] = {}
+
+
+def _content_key(model: TabularPOMDP | SparsePOMDP) -> bytes:
+    """A digest of everything the text is made from: equal digests, equal texts."""
+    digest = hashlib.sha256()
+
+    def add(part: bytes) -> None:
+        digest.update(len(part).to_bytes(8, "little"))
+        digest.update(part)
+
+    add(type(model).__name__.encode())
+    for names in (model.states, model.actions, model.observations, model.header):
+        add(repr([str(name) for name in names]).encode())
+    add(repr(float(model.discount)).encode())
+    for X in (model.T, model.O, model.R, model.start):
+        for M in X if isinstance(X, list) else [X]:
+            if isinstance(M, np.ndarray):
+                add(repr((M.dtype.str, M.shape)).encode())
+                add(np.ascontiguousarray(M).tobytes())
+            else:  # a sparse matrix of one action
+                add(repr((type(M).__name__, M.shape, M.data.dtype.str)).encode())
+                for part in (M.data, M.indices, M.indptr):
+                    add(np.ascontiguousarray(part).tobytes())
+    return digest.digest()
+
+
+def _format(model: TabularPOMDP | SparsePOMDP) -> str:
+    """`format_pomdp` without the memory."""
     model.validate()
     states, actions = model.states, model.actions
     T, O = _per_action(model.T), _per_action(model.O)  # noqa: E741
@@ -73,14 +125,17 @@ def format_pomdp(model: TabularPOMDP | SparsePOMDP) -> str:
     )
 
 
-def write_pomdp(model: TabularPOMDP | SparsePOMDP, path: str | os.PathLike[str]) -> None:
+def write_pomdp(
+    model: TabularPOMDP | SparsePOMDP, path: str | os.PathLike[str], *, durable: bool = True
+) -> None:
     """Write ``model`` to ``path`` atomically (readers see the old file or the new one).
 
     Args:
         model: the model to write (validated first).
         path: the file.
+        durable: as for `atepomdp._io.write_bytes`.
     """
-    _io.write_text(path, format_pomdp(model))
+    _io.write_text(path, format_pomdp(model), durable=durable)
 
 
 def _wrap(names: list[str], indent: int) -> str:
@@ -185,9 +240,11 @@ def _matrix_lines(
         )
     for c in wild:
         lines.append(f"{kind}: {label} : * : {columns[c]} {fixed(M[0, c])}")
+    covered = np.zeros(n_c, dtype=bool)  # the columns a `* :` line sets
+    covered[wild] = True
     for r in np.flatnonzero(emit):
         cols, vals = _row(M, r)
-        todo = cols[~np.isin(cols, wild)] if len(wild) else cols
+        todo = cols[~covered[cols]] if len(wild) else cols
         if len(todo):
             lines.extend(_row_lines(kind, label, rows[r], cols, vals, columns, todo))
     return lines

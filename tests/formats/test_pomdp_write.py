@@ -143,3 +143,23 @@ def test_write_is_atomic_and_refuses_invalid_models(tmp_path: Path) -> None:
     with pytest.raises(ModelError):
         write_pomdp(bad, tmp_path / "bad.POMDP")
     assert not (tmp_path / "bad.POMDP").exists()
+
+
+def test_a_remembered_text_follows_the_model_content() -> None:
+    """The writer remembers texts by content: a model changed in place (a reward, a
+    transition, a name) gets its new text, never the old one; an equal copy the same."""
+    model = tiger()
+    first = format_pomdp(model)
+    model.R[0, 0] = -7.25
+    changed = format_pomdp(model)
+    assert changed != first and "-7.25" in changed
+    assert parse_pomdp(changed).R[0, 0] == -7.25
+    model.T[0, 0] = [0.5, 0.5]
+    assert format_pomdp(model) != changed
+    model.states[0] = "left_door"
+    assert "left_door" in format_pomdp(model)
+    fresh = tiger()
+    assert format_pomdp(fresh) == first
+    fresh.R[0, 0] = np.nan
+    with pytest.raises(ModelError):
+        format_pomdp(fresh)  # an invalid model is refused, not served from memory
