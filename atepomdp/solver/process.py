@@ -159,8 +159,13 @@ class SolverProcess:
             if self.deadline is None:
                 self._proc.wait()
             else:
+                # The reader ends when the child's output closes, as it exits: waiting for
+                # it sleeps until then, where a wait with a timeout polls (up to 50 ms late)
+                began = time.perf_counter()
+                self._reader.join(timeout=self.deadline)
+                left = max(0.0, self.deadline - (time.perf_counter() - began))
                 try:
-                    self._proc.wait(timeout=self.deadline)
+                    self._proc.wait(timeout=left)
                 except subprocess.TimeoutExpired:
                     self.interrupted = True
                     self._proc.send_signal(signal.SIGINT)
