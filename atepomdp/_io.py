@@ -44,16 +44,23 @@ def recording() -> Iterator[list[Path]]:
         _recorders.remove(written)
 
 
-def write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` atomically; the path written."""
+def write_text(path: str | os.PathLike[str], text: str, *, durable: bool = True) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; the path written (``durable``: as
+    for `write_bytes`)."""
     if not isinstance(text, str):
         raise TypeError(f"write_text needs a str, not {type(text).__name__}")
-    return write_bytes(path, text.encode("utf-8"))
+    return write_bytes(path, text.encode("utf-8"), durable=durable)
 
 
-def write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically; the path written."""
-    return _write(path, lambda handle: handle.write(data))
+def write_bytes(path: str | os.PathLike[str], data: bytes, *, durable: bool = True) -> Path:
+    """Write ``data`` to ``path`` atomically; the path written.
+
+    ``durable=False`` skips the two disk syncs (file and folder) that make the write
+    survive a power cut: for files whose content is checked whenever they are read back
+    (the solver cache's checksummed entries, a results folder's model files), where a
+    sync costs more than the file and a lost one is found and made again.
+    """
+    return _write(path, lambda handle: handle.write(data), durable=durable)
 
 
 def write_csv(
@@ -117,7 +124,9 @@ def leftover_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
     return found
 
 
-def _write(path: str | os.PathLike[str], fill: Callable[[IO[bytes]], object]) -> Path:
+def _write(
+    path: str | os.PathLike[str], fill: Callable[[IO[bytes]], object], durable: bool = True
+) -> Path:
     """Write through a temporary file in the target's folder, then rename it into place.
 
     A target that is a symbolic link is replaced by the file, never written through. A
@@ -135,14 +144,16 @@ def _write(path: str | os.PathLike[str], fill: Callable[[IO[bytes]], object]) ->
             with os.fdopen(fd, "wb") as handle:
                 fill(handle)
                 handle.flush()
-                os.fsync(handle.fileno())
+                if durable:
+                    os.fsync(handle.fileno())
             os.replace(temporary, target)
         except BaseException as exc:
             Path(temporary).unlink(missing_ok=True)
             if isinstance(exc, OSError) and not isinstance(exc, OutputError):
                 raise OutputError(target, exc.strerror or str(exc), exc.errno) from None
             raise
-    _fsync_folder(folder)
+    if durable:
+        _fsync_folder(folder)
     for written in _recorders:
         written.append(target)
     return target

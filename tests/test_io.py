@@ -105,3 +105,22 @@ def test_concurrent_writers_of_one_file(tmp_path: Path) -> None:
         thread.join()
     assert target.read_text() in texts
     assert [p.name for p in tmp_path.iterdir()] == ["shared.txt"]
+
+
+def test_a_durable_write_syncs_and_a_checked_one_does_not(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """By default the file and its folder reach the disk before the call returns; with
+    ``durable=False`` neither sync runs, and the write is still whole and atomic."""
+    synced: list[int] = []
+    real = os.fsync
+    monkeypatch.setattr(os, "fsync", lambda fd: (synced.append(fd), real(fd))[1])
+    _io.write_text(tmp_path / "kept.txt", "durable")
+    assert len(synced) == 2  # the file, then the folder's new entry
+    synced.clear()
+    target = tmp_path / "checked.txt"
+    target.write_text("old")
+    _io.write_text(target, "checked on reading", durable=False)
+    assert synced == []
+    assert target.read_text() == "checked on reading"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checked.txt", "kept.txt"]

@@ -164,8 +164,9 @@ def solve_model(
         except SolverError:
             difference = float("nan")
     folder.mkdir(parents=True, exist_ok=True)
-    write_pomdp(model.pomdp, folder / f"{entry.name}.POMDP")
-    files = [folder / f"{entry.name}.POMDP", *solution.write(folder / entry.name)]
+    # checked whenever a later run resumes from them (`model_file_problems`): no disk syncs
+    write_pomdp(model.pomdp, folder / f"{entry.name}.POMDP", durable=False)
+    files = [folder / f"{entry.name}.POMDP", *solution.write(folder / entry.name, durable=False)]
     row = dict(
         model=entry.name,
         layout=entry.layout,

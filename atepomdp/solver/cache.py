@@ -147,14 +147,18 @@ class SolutionCache:
             target.parent.mkdir(parents=True, exist_ok=True)
             with temporary_folder(prefix=f".{key[:12]}-", dir=target.parent) as staging:
                 for name, text in files.items():
-                    _io.write_text(staging / name, text)
+                    _io.write_text(staging / name, text, durable=False)  # checksummed
                 record = {
                     "format": FORMAT,
                     "key": key,
                     "files": {name: sha256_text(text) for name, text in sorted(files.items())},
                     "run": meta,
                 }
-                _io.write_text(staging / META_NAME, json.dumps(record, indent=1, sort_keys=True))
+                _io.write_text(
+                    staging / META_NAME,
+                    json.dumps(record, indent=1, sort_keys=True),
+                    durable=False,
+                )
                 try:
                     os.rename(staging, target)
                 except OSError:

@@ -93,14 +93,15 @@ class Solution:
         """The number of vectors of the final value function."""
         return len(self.policy)
 
-    def write(self, prefix: str | os.PathLike[str]) -> list[Path]:
-        """Write PREFIX.alpha (and PREFIX.pg) with the solver's own text, atomically."""
+    def write(self, prefix: str | os.PathLike[str], *, durable: bool = True) -> list[Path]:
+        """Write PREFIX.alpha (and PREFIX.pg) with the solver's own text, atomically
+        (``durable``: as for `atepomdp._io.write_bytes`)."""
         check_output_prefix(prefix)
         written = []
         for suffix in ("alpha", "pg"):
             if suffix in self.files:
                 path = Path(f"{os.fspath(prefix)}.{suffix}")
-                _io.write_text(path, self.files[suffix])
+                _io.write_text(path, self.files[suffix], durable=durable)
                 written.append(path)
         return written
 
