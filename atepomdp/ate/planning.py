@@ -19,7 +19,7 @@ of the epochs finished so far (what pomdp-solve prints after each epoch) it pred
 cost of the remaining ones, in seconds of this project's machine through one measured
 constant (`SECONDS_PER_WORK`). It depends on the model and those counts alone, never on
 the clock, so identical runs decide alike whatever the machine's load; the wall-clock
-limit an exact run still carries (`GUARD_FACTOR` times its budget) is only a guard
+limit an exact run still carries (`guard_seconds` of its budget) is only a guard
 against a forecast gone badly wrong, and a run that hits it is reported as a miss.
 """
 
@@ -44,25 +44,31 @@ from atepomdp.solver.process import EpochStat
 STRATEGIES = ("auto", "incprune", "grid")
 #: ``auto`` solves models up to this many states exactly (all of Sample's), larger by grid
 AUTO_MAX_STATES = 25
-EXACT_BUDGET_SECONDS = 10.0  # per model: an exact solve forecast to cost more goes to grid
+#: per model: an exact solve forecast to cost more goes to the grid. Small, because the
+#: grid, backing up at every belief the robots can meet, gives the same values and actions
+#: there: on the 40 costliest exact solves of the reproduction (2405 beliefs), no value
+#: differed by more than 3e-14 and no action differed, at a hundredth of the time
+EXACT_BUDGET_SECONDS = 1.0
 FULL_EXACT_BUDGET_SECONDS = 2.0  # per full model: at most the budget above
 FULL_EXACT_MAX_STATES = 50  # larger full models go to the grid method directly
-#: CPU seconds of one unit of `epoch_work` on the project's 2-core machine: the 30th
-#: percentile of CPU seconds / work over the 236 epochs of at least 0.05 s CPU of the 604
-#: models `reproduce` tries exactly, each run to its budget, measured with
+#: CPU seconds of one unit of `epoch_work` on the project's 2-core machine: the median of
+#: CPU seconds / work over the 312 epochs of at least 0.05 s CPU of the 604 models
+#: `reproduce` tries exactly, each run to 10 s, measured with
 #: `scripts/calibrate_planning.py gather` (CPU, not wall time: the machine is shared).
-#: A low percentile, not the median, since wrongly stopping a solve that fits changes a
-#: result, while wrongly letting one run on costs time only (the guard ends it)
-SECONDS_PER_WORK = 1.04e-7
+#: The median, since stopping a solve that would fit costs only the grid's fraction of a
+#: second, while one let run on past its budget costs its whole solve
+SECONDS_PER_WORK = 3.5e-7
 #: how fast the forecast's growth slows: each epoch's growth factor is the previous one
-#: to this power (0: no more growth, 1: steady geometric growth); of 0.4 ... 0.6, 0.5
-#: stopped the fewest solves that fit for the fewest hopeless ones let run on
-GROWTH_DECAY = 0.5
+#: to this power (0: no more growth, 1: steady geometric growth). The ATE models' sets
+#: keep growing by a factor of about 3 for several epochs before they level off; 0.7 let
+#: no solve run past three times its budget on the measured runs
+GROWTH_DECAY = 0.7
 #: an exact run forecast to fit its budget is still stopped at this many times the budget
-#: of wall time (a guard against a badly wrong forecast, counted as a miss). Generous, so
-#: that on a loaded machine a solve of a few CPU seconds still finishes: at 3 times, five
-#: 7x7 S models of 7 to 8 s CPU ran into it at a load average of 10 on the 2 cores
+#: of wall time, and never sooner than `GUARD_MIN_SECONDS` (a guard against a badly wrong
+#: forecast, counted as a miss). Generous, so that on a loaded machine (a load average of
+#: 10 on the 2 cores gives a process a fifth of a core) a solve that fits still finishes
 GUARD_FACTOR = 5.0
+GUARD_MIN_SECONDS = 20.0
 
 Cache = SolutionCache | str | bool | None
 Solve = Callable[[AteModel], AlphaVectorPolicy]
@@ -193,6 +199,11 @@ def solver_for(
     if method == "auto":
         return lambda model: (exact if _small_and_certain(model) else points)(model)
     raise AteError(f"unknown method {method!r} (methods: {', '.join(STRATEGIES)})")
+
+
+def guard_seconds(budget: float) -> float:
+    """The wall-clock limit of an exact run with this budget (`GUARD_FACTOR`)."""
+    return max(GUARD_FACTOR * budget, GUARD_MIN_SECONDS)
 
 
 def epoch_work(states: int, actions: int, vectors: int) -> float:
@@ -372,6 +383,7 @@ class Planner:
             SECONDS_PER_WORK,
             GROWTH_DECAY,
             GUARD_FACTOR,
+            GUARD_MIN_SECONDS,
             FULL_EXACT_BUDGET_SECONDS,
             FULL_EXACT_MAX_STATES,
         )
@@ -397,7 +409,7 @@ class Planner:
         guard's time limit)."""
         limit = None
         if method == "incprune":
-            limit = GUARD_FACTOR * (self.exact_budget(model) or self.budget)
+            limit = guard_seconds(self.exact_budget(model) or self.budget)
         return solver_options(model, method, binary=self.binary, time_limit=limit)
 
     def run(
@@ -436,7 +448,7 @@ class Planner:
             # the reason names no wall time (`exact_seconds` has it), so that identical runs
             # that miss alike write the same line
             if isinstance(exc, SolverTimeLimit):
-                limit = GUARD_FACTOR * budget
+                limit = guard_seconds(budget)
                 reason = f"forecast to fit, stopped by the guard's {limit:g} s time limit"
             else:
                 reason = f"forecast to fit, stopped by a failure: {str(exc).splitlines()[0]}"

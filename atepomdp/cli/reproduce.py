@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from atepomdp.ate.planning import EXACT_BUDGET_SECONDS
 from atepomdp.cli.options import FINITE_SECONDS, MAX_EPISODES, jobs_option
 from atepomdp.experiment.grid import LAYOUTS, Configuration
 
@@ -144,9 +145,11 @@ class _Bars:
     "--solve-budget",
     "budget",
     type=FINITE_SECONDS,
-    default=10.0,
+    default=EXACT_BUDGET_SECONDS,
     show_default=True,
-    help="Seconds of exact incprune per model before the grid method is used "
+    help="Forecast CPU seconds of exact incprune per model above which the grid method "
+    "is used instead (it gives the same values and actions at every belief the robots "
+    "meet) "
     "(finite, at least 0.1; there is no 'no limit').",
 )
 @click.option(

@@ -146,15 +146,21 @@ def decision_key(model: AteModel, solver: Planner) -> str:
 
 
 def solve_model(
-    entry: ModelSpec, solver: Planner, known: ExactOutcome | None, check: bool, folder: Path
+    entry: ModelSpec,
+    solver: Planner,
+    known: ExactOutcome | None,
+    check: bool,
+    folder: Path,
+    model: AteModel | None = None,
 ) -> tuple[dict[str, Any], str, list[Path]]:
     """Solve one model (`Planner.plan`: exact while its forecast fits the budget, else
     grid); write its files; its table row.
 
     `known` is the outcome remembered from an earlier run of the same model, rule and
-    binary: a model the rule sent to the grid is not tried again.
+    binary: a model the rule sent to the grid is not tried again. `model` is the entry's
+    model when the caller has built it already.
     """
-    model = build(entry)
+    model = build(entry) if model is None else model
     planned = solver.plan(model, known)
     solution, method = planned.solution, planned.method
     difference = float("nan")
@@ -193,14 +199,15 @@ def _solve_remembering(
     and its table row; when the model's files are still in place nothing is solved again
     (the simulation workers then fetch the policy from the solver cache).
     """
-    key = decision_key(build(entry), solver)
+    model = build(entry)
+    key = decision_key(model, solver)
     known = memory.get(key)
     if isinstance(known, dict) and "row" in known:
         files = [folder / f"{entry.name}.{suffix}" for suffix in ("POMDP", "alpha", "pg")]
         if all(f.is_file() for f in files[:2]):
             row = dict(known["row"], reused=True)
             return row, str(known["method"]), [f for f in files if f.is_file()], key
-    row, method, files = solve_model(entry, solver, _outcome(known), check, folder)
+    row, method, files = solve_model(entry, solver, _outcome(known), check, folder, model)
     return row, method, files, key
 
 

@@ -2,8 +2,8 @@
 
 The forecast is arithmetic on vector counts, so its expectations are worked out by hand
 from its documented definition (work of an epoch = vectors × states × actions; the growth
-factor's
-logarithm halves each epoch; every epoch up to the horizon), not taken from the code.
+factor's logarithm shrinks by `GROWTH_DECAY` each epoch, set to one half here; every epoch
+up to the horizon), not taken from the code.
 """
 
 from __future__ import annotations
@@ -18,6 +18,12 @@ from atepomdp.errors import SolveStopped
 from atepomdp.solver.process import EpochStat
 
 C = 1e-6  # seconds per unit of work in these tests
+
+
+@pytest.fixture(autouse=True)
+def halving_growth(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The hand-worked expectations take the growth's logarithm to halve each epoch."""
+    monkeypatch.setattr(planning, "GROWTH_DECAY", 0.5)
 
 
 def feed(forecast: ExactForecast, counts: list[int]) -> int | None:
@@ -44,8 +50,7 @@ def test_a_steady_set_is_forecast_to_stay_the_same_size() -> None:
     assert forecast.predicted_seconds == pytest.approx(1000 * C)
 
 
-def test_growth_slows_by_the_square_root_each_epoch(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(planning, "GROWTH_DECAY", 0.5)
+def test_growth_slows_by_the_square_root_each_epoch() -> None:
     forecast = ExactForecast(states=10, actions=5, horizon=4, budget=1.0, seconds_per_work=C)
     forecast.add(2)
     forecast.add(8)  # grew 4x: then 2x (16), then sqrt(2)x (22.6 -> 23)
