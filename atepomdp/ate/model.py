@@ -141,7 +141,25 @@ class AteModel:
         length = len(self.trajectories[i])
         if not 0 <= k <= length:
             raise AteError(f"trajectory {self.trajectories[i]} has states k = 0..{length}, not {k}")
-        return sum(len(t) + 1 for t in self.trajectories[:i]) + k
+        return self._first_states[i] + k
+
+    @functools.cached_property
+    def _first_states(self) -> tuple[int, ...]:
+        """The state index of each trajectory's k = 0 state (the trajectories' states come
+        one trajectory after another, k = 0 .. its length)."""
+        firsts, offset = [], 0
+        for t in self.trajectories:
+            firsts.append(offset)
+            offset += len(t) + 1
+        return tuple(firsts)
+
+    @functools.cached_property
+    def _trajectories_to(self) -> dict[str, list[tuple[int, str]]]:
+        """Per task, the (position, perspective) of the trajectories that lead to it."""
+        found: dict[str, list[tuple[int, str]]] = {}
+        for i, t in enumerate(self.trajectories):
+            found.setdefault(t.task, []).append((i, t.perspective))
+        return found
 
     def state_of(self, state: int) -> tuple[str, str, int] | None:
         """(perspective, task, k) of a trajectory state, or None for terminal."""
@@ -251,9 +269,7 @@ class AteModel:
     def _trajectory_index(self, task: str, perspective: str | None) -> int:
         """0-based position of the trajectory to ``task`` (from ``perspective``)."""
         found = [
-            i
-            for i, t in enumerate(self.trajectories)
-            if t.task == task and perspective in (None, t.perspective)
+            i for i, start in self._trajectories_to.get(task, []) if perspective in (None, start)
         ]
         if len(found) == 1:
             return found[0]

@@ -192,5 +192,17 @@ def _format_number(value: float) -> str:
 
 
 def format_beliefs(beliefs: np.ndarray) -> str:
-    """The `-fg_beliefs` file: one belief per line, |S| numbers separated by spaces."""
-    return "".join(" ".join(f"{v:.17g}" for v in row) + "\n" for row in beliefs)
+    """The `-fg_beliefs` file: one belief per line, |S| numbers separated by spaces.
+
+    Each distinct number is written once (`%.17g`, which reads back exactly) and the lines
+    are put together from those texts: a few hundred beliefs of a few hundred states hold
+    only a handful of distinct numbers.
+    """
+    values = np.ascontiguousarray(beliefs, dtype=float)
+    if values.size == 0:
+        return "\n" * len(values)
+    # by bit pattern, so that -0.0 keeps its own text
+    distinct, where = np.unique(values.view(np.int64), return_inverse=True)
+    texts = np.array([f"{v:.17g}" for v in distinct.view(float)], dtype=object)
+    rows = texts[where.reshape(values.shape)].tolist()
+    return "".join(" ".join(row) + "\n" for row in rows)

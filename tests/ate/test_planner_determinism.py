@@ -68,6 +68,10 @@ class Throttle:
         self._signal(known, signal.SIGCONT)
 
 
+#: a budget that lets several seconds of exact solves run, so that slowing them shows
+BUDGET = 10.0
+
+
 def models() -> list[AteModel]:
     """Every D model of Sample and 6x6 (the 6x6 ones grow fast), Sample's S models of the
     person's own perspective, and two 6x6 S models of about half a second."""
@@ -103,14 +107,14 @@ def test_decisions_are_the_same_on_a_slowed_machine(
     tmp_path: Path, solver_binary: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setenv("ATEPOMDP_CACHE", str(tmp_path / "cache-normal"))
-    normal, normal_seconds = decide(Planner())
+    normal, normal_seconds = decide(Planner(budget=BUDGET))
 
     real_clock = time.perf_counter
     began = real_clock()
     monkeypatch.setenv("ATEPOMDP_CACHE", str(tmp_path / "cache-slow"))
     with Throttle():
         monkeypatch.setattr(time, "perf_counter", lambda: began + 50 * (real_clock() - began))
-        slowed, slowed_seconds = decide(Planner())
+        slowed, slowed_seconds = decide(Planner(budget=BUDGET))
         monkeypatch.undo()
 
     assert {m for m, _ in normal.values()} == {"incprune", "grid"}  # both kinds decided
