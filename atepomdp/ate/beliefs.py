@@ -151,10 +151,10 @@ def _states(
     if isinstance(model, RobustAteModel):
         return model.weighted_states(k, tasks, where)
     out: dict[int, float] = {}
-    for t in model.trajectories:
+    for first, t in zip(model.first_states, model.trajectories, strict=True):
         if t.task in tasks and t.perspective in where:
             ks = range(len(t) + 1) if k is None else ([k] if k <= len(t) else [])
-            out.update((model.state(t.task, j, t.perspective), 1.0) for j in ks)
+            out.update((first + j, 1.0) for j in ks)  # the state k = j of trajectory t
     return out
 
 

@@ -141,10 +141,10 @@ class AteModel:
         length = len(self.trajectories[i])
         if not 0 <= k <= length:
             raise AteError(f"trajectory {self.trajectories[i]} has states k = 0..{length}, not {k}")
-        return self._first_states[i] + k
+        return self.first_states[i] + k
 
     @functools.cached_property
-    def _first_states(self) -> tuple[int, ...]:
+    def first_states(self) -> tuple[int, ...]:
         """The state index of each trajectory's k = 0 state (the trajectories' states come
         one trajectory after another, k = 0 .. its length)."""
         firsts, offset = [], 0
