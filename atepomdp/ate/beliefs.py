@@ -151,10 +151,11 @@ def _states(
     if isinstance(model, RobustAteModel):
         return model.weighted_states(k, tasks, where)
     out: dict[int, float] = {}
-    for first, t in zip(model.first_states, model.trajectories, strict=True):
+    for t in model.trajectories:
         if t.task in tasks and t.perspective in where:
             ks = range(len(t) + 1) if k is None else ([k] if k <= len(t) else [])
-            out.update((first + j, 1.0) for j in ks)  # the state k = j of trajectory t
+            first = model.state(t.task, 0, t.perspective)  # a trajectory's states: k = 0, 1, ...
+            out.update((first + j, 1.0) for j in ks)
     return out
 
 

@@ -161,9 +161,9 @@ class SolverProcess:
             else:
                 # The reader ends when the child's output closes, as it exits: waiting for
                 # it sleeps until then, where a wait with a timeout polls (up to 50 ms late)
-                began = time.perf_counter()
+                began = time.monotonic()
                 self._reader.join(timeout=self.deadline)
-                left = max(0.0, self.deadline - (time.perf_counter() - began))
+                left = max(0.0, self.deadline - (time.monotonic() - began))
                 try:
                     self._proc.wait(timeout=left)
                 except subprocess.TimeoutExpired:
