@@ -5,12 +5,13 @@ a time) under a generous time limit (`--factor` times the model's budget) and wr
 row per finished epoch: the model's sizes, the epoch's vector count and seconds, and how
 the run ended. `evaluate` reads such a file and reports
 
-- the cost per unit of counted work (`atepomdp.ate.planning.epoch_work`): the 30th
-  percentile of CPU seconds / work over the epochs that took long enough to time, the
-  constant `SECONDS_PER_WORK` is set from (a low percentile: stopping a solve that would
-  fit changes a result, letting a hopeless one run on only costs time; CPU, not wall
-  time: the machine is shared, and its load stretches wall time; an epoch's CPU time is
-  its share of the run's wall time, of the run's CPU time);
+- the cost per unit of counted work (`atepomdp.ate.planning.epoch_work`): the median of
+  CPU seconds / work over the epochs that took long enough to time, the constant
+  `SECONDS_PER_WORK` is set from (the median: a solve stopped for the grid costs the
+  grid's fraction of a second and changes no value or action where the robots act, one
+  let run past its budget costs its whole solve; CPU, not wall time: the machine is
+  shared, and its load stretches wall time; an epoch's CPU time is its share of the
+  run's wall time, of the run's CPU time);
 - per model, what the planner's rule decides from the epochs (`ExactForecast`) against
   whether the full run finished within the budget: a miss is a model predicted to finish
   that did not, or predicted not to finish that did (the second kind cannot be seen in
@@ -40,7 +41,7 @@ from atepomdp.solver.process import EpochStat
 # epochs of less CPU than this are mostly timer resolution and process overhead: not fitted
 MIN_TIMED_SECONDS = 0.05
 #: the percentile of CPU seconds / work the constant is set from
-PERCENTILE = 0.3
+PERCENTILE = 0.5
 
 
 def gather(out: Path, factor: float, names: tuple[str, ...]) -> None:
@@ -138,7 +139,9 @@ def evaluate(path: Path, seconds_per_work: float | None) -> None:
     rows = []
     for name, run in epochs.groupby("model", sort=False):
         first = run.iloc[0]
-        budget = planner.budget if not first.full else FULL_EXACT_BUDGET_SECONDS
+        budget = planner.budget
+        if first.full:
+            budget = min(budget, FULL_EXACT_BUDGET_SECONDS)
         forecast = ExactForecast(
             int(first.states), int(first.actions), int(first.horizon), budget, constant
         )
