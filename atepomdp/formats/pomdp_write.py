@@ -179,8 +179,25 @@ def _per_action(X: Any) -> list[Any]:
 
 
 def _same(A: Any, B: Any) -> bool:
-    """Whether two sparse matrices hold the same values everywhere."""
-    return bool((A != B).nnz == 0)
+    """Whether two CSR matrices of `_per_action`'s form (columns sorted, no explicit zeros)
+    hold the same values everywhere: then their arrays are equal."""
+    return bool(
+        A.shape == B.shape
+        and np.array_equal(A.indptr, B.indptr)
+        and np.array_equal(A.indices, B.indices)
+        and np.array_equal(A.data, B.data)
+    )
+
+
+#: matrices of at most this many entries are compared row by row as dense arrays
+_DENSE_COMPARE = 1 << 22
+
+
+def _rows_differing(A: Any, B: Any) -> np.ndarray:
+    """Per row, whether two sparse matrices differ in it."""
+    if A.shape[0] * A.shape[1] <= _DENSE_COMPARE:
+        return np.asarray((A.toarray() != B.toarray()).any(axis=1))
+    return np.asarray(np.diff((A != B).tocsr().indptr) > 0)
 
 
 def _probability_lines(
@@ -193,7 +210,7 @@ def _probability_lines(
         return _matrix_lines(kind, "*", X[0], np.ones(n_r, dtype=bool), rows, columns)
     differs = np.zeros(n_r, dtype=bool)
     for a in range(1, n_a):
-        differs |= np.diff((X[a] != X[0]).tocsr().indptr) > 0
+        differs |= _rows_differing(X[a], X[0])
     shared = ~differs
     for r in np.flatnonzero(shared):
         cols, vals = _row(X[0], r)
