@@ -82,7 +82,10 @@ def draw_layout(
     title: str | None = None,
     legend: bool = True,
 ) -> None:
-    """Draw a layout (and trajectories over it) on a matplotlib Axes."""
+    """Draw a layout (and trajectories over it) on a matplotlib Axes.
+
+    The view is fixed to the grid first, so patches are added as plain artists: the
+    data limits `add_patch` would update from every arrow's path are never read."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import FancyArrowPatch, FancyBboxPatch, Rectangle
 
@@ -93,7 +96,7 @@ def draw_layout(
     ax.set_yticks([])
     for spine in ax.spines.values():
         spine.set_visible(False)
-    ax.add_patch(
+    ax.add_artist(
         Rectangle(
             (-0.5, -0.5),
             layout.n_cols,
@@ -114,7 +117,7 @@ def draw_layout(
         for name, cell in zip(layout.start_names, layout.starts, strict=True)
     ]
     for name, (r, c), colour in marked:
-        ax.add_patch(
+        ax.add_artist(
             FancyBboxPatch(
                 (c - 0.36, r - 0.36),
                 0.72,
@@ -152,7 +155,7 @@ def draw_layout(
             dy, dx = nxt[0] - cell[0], nxt[1] - cell[1]
             start = (cell[1] + shift + dx * trim_a, cell[0] + shift + dy * trim_a)
             end = (nxt[1] + shift - dx * trim_b, nxt[0] + shift - dy * trim_b)
-            ax.add_patch(
+            ax.add_artist(
                 FancyArrowPatch(
                     start,
                     end,

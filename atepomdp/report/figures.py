@@ -162,7 +162,11 @@ def _select(frame: pd.DataFrame, layout: str, order: str, team: str, belief: str
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    """Write a figure as PNG atomically (`atepomdp._io`), so no half-written file remains."""
+    """Write a figure as PNG atomically (`atepomdp._io`), so no half-written file remains.
+
+    Its `tight_layout` is already applied: with the layout engine cleared, savefig draws
+    once instead of first drawing the figure without output for a layout to apply."""
+    fig.set_layout_engine(None)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     try:

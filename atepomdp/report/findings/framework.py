@@ -60,17 +60,18 @@ def verdict(cases: list[Case]) -> str:
     return "does not hold" if held == 0 else f"partly ({held} of {len(cases)})"
 
 
-def _get(
-    summary: pd.DataFrame, layout: str, order: str, team: str, belief: str = ""
-) -> dict[str, Any] | None:
-    """One team's summary row as a dict, or None when it was not run."""
-    rows = summary[
-        (summary["layout"] == layout)
-        & (summary["order"] == order)
-        & (summary["team"] == team)
-        & (summary["belief"] == belief)
-    ]
-    return None if rows.empty else rows.iloc[0].to_dict()
+#: a summary frame's rows as dicts by (layout, order, team, belief): the first of each
+Rows = dict[tuple[str, str, str, str], dict[str, Any]]
+
+
+def summary_rows(summary: pd.DataFrame) -> Rows:
+    """Each team's summary row as a dict (the first, should one repeat), read once, so a
+    case looks a team up without scanning the frame."""
+    keys = zip(summary["layout"], summary["order"], summary["team"], summary["belief"], strict=True)
+    rows: Rows = {}
+    for key, row in zip(keys, summary.to_dict("records"), strict=True):
+        rows.setdefault(key, row)
+    return rows
 
 
 def _cases(summary: pd.DataFrame) -> list[tuple[str, str]]:
@@ -88,11 +89,11 @@ def _name(team: str, belief: str) -> str:
     return teams.get(team).short + (f" {belief}" if belief else "")
 
 
-def _robots(summary: pd.DataFrame, layout: str, order: str) -> dict[str, dict[str, Any]]:
+def _robots(rows: Rows, layout: str, order: str) -> dict[str, dict[str, Any]]:
     """The robot teams run on one layout and order, by short name."""
     out = {}
     for team, belief in ROBOT_GROUPS:
-        row = _get(summary, layout, order, team, belief)
+        row = rows.get((layout, order, team, belief))
         if row is not None:
             out[_name(team, belief)] = row
     return out
@@ -105,19 +106,20 @@ BY_BELIEF = {belief: belief for belief in BELIEFS}  # each belief, named by itse
 
 @dataclass(frozen=True)
 class At:
-    """One (layout, order) of a summary frame, where a finding judges a case."""
+    """One (layout, order) of a summary frame (its `summary_rows`), where a finding
+    judges a case."""
 
-    summary: pd.DataFrame
+    rows: Rows
     layout: str
     order: str
 
     def team(self, team: str, belief: str = "") -> dict[str, Any] | None:
         """The team's summary row here, or None when it was not run."""
-        return _get(self.summary, self.layout, self.order, team, belief)
+        return self.rows.get((self.layout, self.order, team, belief))
 
     def robots(self) -> dict[str, dict[str, Any]]:
         """The robot teams run here, by short name."""
-        return _robots(self.summary, self.layout, self.order)
+        return _robots(self.rows, self.layout, self.order)
 
 
 def per_case(
@@ -129,8 +131,9 @@ def per_case(
     def test(summary: pd.DataFrame) -> list[Case]:
         """The cases the rule applies to, judged."""
         cases = []
+        rows = summary_rows(summary)
         for layout, order in _cases(summary):
-            at = At(summary, layout, order)
+            at = At(rows, layout, order)
             for name, part in (parts or {"": None}).items():
                 judgement = judge(at) if parts is None else judge(at, part)
                 if judgement is not None:
