@@ -47,10 +47,11 @@ def total_time_figure(results: pd.DataFrame, layout: str, path: Path) -> Path:
     fig, axes = plt.subplots(1, len(orders), figsize=(width * len(orders), 4.8), squeeze=False)
     for ax, order in zip(axes[0], orders, strict=True):
         part = episodes[episodes["order"] == order]
+        runs_of = dict(iter(part.groupby(["team", "belief"], sort=False)))
         names, means, sds, colours, hatches = [], [], [], [], []
         for name, belief in groups(order):
-            runs = part[(part["team"] == name) & (part["belief"] == belief)]
-            if runs.empty:
+            runs = runs_of.get((name, belief))
+            if runs is None or runs.empty:
                 continue
             team = teams.get(name)
             names.append(team.group_label(belief).replace(" b_", "\nb_"))
@@ -95,16 +96,17 @@ def cost_figure(curves: pd.DataFrame, lines: pd.DataFrame, layout: str, path: Pa
     """Mean total time against collision cost c per order: re-simulated and eq. 4.1."""
     orders = _orders_present(curves, layout)
     fig, axes = plt.subplots(1, len(orders), figsize=(6.5 * len(orders), 5.6), squeeze=False)
+    simulated, equation = _by_team(curves, layout), _by_team(lines, layout)
     for ax, order in zip(axes[0], orders, strict=True):
         for name, belief in groups(order):
-            sim = _select(curves, layout, order, name, belief)
-            eq = _select(lines, layout, order, name, belief)
-            if sim.empty:
+            sim = simulated.get((order, name, belief))
+            eq = equation.get((order, name, belief))
+            if sim is None or sim.empty:
                 continue
             team = teams.get(name)
             colour = team.colours[belief]
             label = team.group_label(belief)
-            if not eq.empty:
+            if eq is not None and not eq.empty:
                 ax.plot(
                     eq["collision_cost"],
                     eq["total_time"],
@@ -150,15 +152,13 @@ def cost_figure(curves: pd.DataFrame, lines: pd.DataFrame, layout: str, path: Pa
     return _save(fig, path)
 
 
-def _select(frame: pd.DataFrame, layout: str, order: str, team: str, belief: str) -> pd.DataFrame:
-    """One team's rows of a sweep frame, by increasing cost."""
-    mask = (
-        (frame["layout"] == layout)
-        & (frame["order"] == order)
-        & (frame["team"] == team)
-        & (frame["belief"] == belief)
-    )
-    return frame[mask].sort_values("collision_cost")
+def _by_team(frame: pd.DataFrame, layout: str) -> dict[tuple[str, str, str], pd.DataFrame]:
+    """One layout's rows of a sweep frame per (order, team, belief), by increasing cost."""
+    part = frame[frame["layout"] == layout]
+    return {
+        (str(order), str(team), str(belief)): rows.sort_values("collision_cost")
+        for (order, team, belief), rows in part.groupby(["order", "team", "belief"], sort=False)
+    }
 
 
 def _save(fig: Figure, path: Path) -> Path:

@@ -49,18 +49,17 @@ def results_table(results: pd.DataFrame, layout: str, order: str) -> pd.DataFram
     value (team metrics under the second teammate, collisions of None and Human) are NaN.
     """
     part = results[(results["layout"] == layout) & (results["order"] == order)]
-    present = set(zip(part["team"], part["belief"], strict=True))
+    # each team's rows and team episodes, split once (first-seen order, rows in order)
+    runs_of = dict(iter(part.groupby(["team", "belief"], sort=False)))
+    episodes_of = dict(iter(team_episodes(part).groupby(["team", "belief"], sort=False)))
     columns: list[tuple[str, str]] = []
     cells: dict[tuple[str, str], list[float]] = {}
     for team, belief in teams.groups(order):
-        if (team, belief) not in present:
+        if (team, belief) not in runs_of:
             continue
-        runs = part[(part["team"] == team) & (part["belief"] == belief)]
-        mates = list(dict.fromkeys(runs["teammate"]))
-        episodes = team_episodes(runs)
-        for i, mate in enumerate(mates):
-            rows = runs[runs["teammate"] == mate]
-            column = (group_label(team, belief), teammate_label(mate))
+        runs, episodes = runs_of[(team, belief)], episodes_of[(team, belief)]
+        for i, (mate, rows) in enumerate(runs.groupby("teammate", sort=False)):
+            column = (group_label(team, belief), teammate_label(str(mate)))
             columns.append(column)
             values = []
             for metric, _ in TABLE_METRICS:
@@ -101,8 +100,11 @@ def to_markdown(table: pd.DataFrame, title: str) -> str:
     head = ["Metric", ""] + [f"{team}<br>{mate}" for team, mate in table.columns]
     lines = [f"**{title}**", "", "| " + " | ".join(head) + " |"]
     lines.append("|" + "---|" * 2 + "---:|" * len(table.columns))
-    for (metric, stat), row in table.iterrows():
-        cells = [_blank_team_cell(table, col, metric, row[col]) for col in table.columns]
+    for (metric, stat), row in zip(table.index, table.to_numpy(), strict=True):
+        cells = [
+            _blank_team_cell(table, col, metric, v)
+            for col, v in zip(table.columns, row, strict=True)
+        ]
         label = metric if stat == "mean" else ""
         lines.append("| " + " | ".join([label, stat, *cells]) + " |")
     return "\n".join(lines) + "\n"
@@ -139,12 +141,12 @@ def to_latex(table: pd.DataFrame, caption: str, label: str) -> str:
         " & & " + " & ".join(_tex(mate) for _, mate in table.columns) + r" \\",
         r"\hline",
     ]
-    for (metric, stat), row in table.iterrows():
+    for (metric, stat), row in zip(table.index, table.to_numpy(), strict=True):
         label = metric if stat == "mean" else ""
         symbol = r"$\bar{x}$" if stat == "mean" else r"$\sigma$"
         cells = []
         for group in groups:
-            values = [row[(group, mate)] for t, mate in table.columns if t == group]
+            values = [v for (t, _), v in zip(table.columns, row, strict=True) if t == group]
             if metric in {"Total Time", "Collisions"}:
                 cells.append(rf"\multicolumn{{{spans[group]}}}{{c}}{{{_cell(values[0])}}}")
             else:
