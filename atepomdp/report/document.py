@@ -19,9 +19,17 @@ from atepomdp.report.departures import (
     timing_finding,
     unexplained,
 )
-from atepomdp.report.fidelity import WITHIN, cell_label, shares, verdict_pairs, z_text
-from atepomdp.report.findings import FINDINGS, verdict
-from atepomdp.report.summaries import episode_means, summarise_dissertation, summarise_results
+from atepomdp.report.fidelity import (
+    WITHIN,
+    FindingCases,
+    cell_label,
+    finding_cases,
+    shares,
+    verdicts,
+    z_text,
+)
+from atepomdp.report.findings import verdict
+from atepomdp.report.summaries import episode_means
 from atepomdp.report.tables import results_table, side_by_side_markdown
 from atepomdp.simulation import teams
 
@@ -80,12 +88,15 @@ def report_markdown(inputs: ReportInputs) -> str:
             out.append(
                 side_by_side_markdown(ours, theirs, f"Sample, {order} order vs table {number}")
             )
+    found = finding_cases(inputs.results, tables)
+    compared = inputs.fidelity if inputs.fidelity is not None else inputs.results
+    compared_found = found if compared is inputs.results else finding_cases(compared, tables)
     out += ["## Fidelity: this reproduction against the dissertation's tables", ""]
-    out += _fidelity_section(inputs, tables)
+    out += _fidelity_section(inputs, verdicts(compared_found))
     out += ["", "## The timing of a certain robot: D's totals and the last-task race", ""]
     out += _timing_section(inputs.timing, tables)
     out += ["", "## Findings of §4.3", ""]
-    out += _findings_section(inputs.results, tables)
+    out += _findings_section(found)
     out += ["", "## Resets of the ATE robots", ""]
     out += _resets_section(inputs.results)
     out += ["", "## Full single model against the per-perspective models", ""]
@@ -198,16 +209,8 @@ def _fmt(value: object) -> str:
     return str(value)
 
 
-def _findings_section(results: pd.DataFrame, tables: pd.DataFrame) -> list[str]:
+def _findings_section(found: list[FindingCases]) -> list[str]:
     """Each finding's verdict on our numbers and on the dissertation's, with the cases."""
-    ours = summarise_results(results)
-    pairs = set(zip(ours["layout"], ours["order"], strict=True))
-    theirs_all = summarise_dissertation(tables)
-    keep = [
-        (layout, order) in pairs
-        for layout, order in zip(theirs_all["layout"], theirs_all["order"], strict=True)
-    ]
-    theirs = theirs_all[keep]
     lines = [
         "Each finding is tested on the same cases with our numbers and with the "
         "dissertation's transcribed tables (same code), so a difference in verdict is a "
@@ -217,8 +220,7 @@ def _findings_section(results: pd.DataFrame, tables: pd.DataFrame) -> list[str]:
         "|---|---|---|",
     ]
     details = []
-    for finding in FINDINGS:
-        a, b = finding.test(ours), finding.test(theirs)
+    for finding, a, b in found:
         lines.append(f"| {finding.claim} | **{verdict(a)}** | {verdict(b)} |")
         theirs_by = {c.where: c for c in b}
         details += [
@@ -236,9 +238,10 @@ def _findings_section(results: pd.DataFrame, tables: pd.DataFrame) -> list[str]:
     return [*lines, "", *details]
 
 
-def _fidelity_section(inputs: ReportInputs, tables: pd.DataFrame) -> list[str]:
-    """Every cell's z, the shares within 2 SE, the heat map, the verdicts and the
-    remaining departures with what the evidence shows."""
+def _fidelity_section(inputs: ReportInputs, judged: list[tuple[str, str, str]]) -> list[str]:
+    """Every cell's z, the shares within 2 SE, the heat map, the verdicts (`fidelity.
+    verdicts` of the compared episodes) and the remaining departures with what the
+    evidence shows."""
     cells = inputs.cells
     if cells is None or cells.empty:
         return ["No cell of the dissertation's tables was run."]
@@ -246,10 +249,8 @@ def _fidelity_section(inputs: ReportInputs, tables: pd.DataFrame) -> list[str]:
     overall = shares(cells).iloc[0]
     plain = cells[cells["team"].isin(["none", "human"])]
     inside_plain = int((plain["z"].abs() <= WITHIN).sum())
-    compared = inputs.fidelity if inputs.fidelity is not None else inputs.results
-    verdicts = verdict_pairs(compared, tables)
-    exact = sum(a == b for _, a, b in verdicts)
-    kinds = sum(a.split(" (")[0] == b.split(" (")[0] for _, a, b in verdicts)
+    exact = sum(a == b for _, a, b in judged)
+    kinds = sum(a.split(" (")[0] == b.split(" (")[0] for _, a, b in judged)
     lines = [
         "A cell is one mean of tables 4.1–4.12 that the teams' rules decide: every team's "
         "total time, and every robot team's collisions and robot thinking time. Its z is "
@@ -263,7 +264,7 @@ def _fidelity_section(inputs: ReportInputs, tables: pd.DataFrame) -> list[str]:
         "",
         f"**{int(overall['within'])} of {int(overall['cells'])} cells "
         f"({overall['share']:.0%}) lie within 2 SE** ({n} episodes); None and Human "
-        f"(geometry alone): {inside_plain} of {len(plain)}. Of the {len(verdicts)} §4.3 "
+        f"(geometry alone): {inside_plain} of {len(plain)}. Of the {len(judged)} §4.3 "
         f"findings, the verdict on our numbers is the verdict on the dissertation's own for "
         f"**{exact}** (the same verdict and the same count of cases) and has the same kind "
         f"(holds / partly / does not hold) for {kinds}.",

@@ -21,7 +21,7 @@ import pandas as pd
 
 from atepomdp.experiment.sweep import team_episodes
 from atepomdp.report.data import DISSERTATION_TABLES, load_dissertation_tables
-from atepomdp.report.findings import FINDINGS, verdict
+from atepomdp.report.findings import FINDINGS, Case, Finding, verdict
 from atepomdp.report.summaries import summarise_dissertation, summarise_results
 from atepomdp.simulation import teams
 
@@ -179,9 +179,13 @@ def z_text(z: float) -> str:
     return f"{z:+.2f}"
 
 
-def verdict_pairs(results: pd.DataFrame, tables: pd.DataFrame) -> list[tuple[str, str, str]]:
-    """(claim, our verdict, the verdict on the dissertation's own numbers) of every §4.3
-    finding, tested on the layouts and orders ours has."""
+#: a §4.3 finding with its cases on our numbers and on the dissertation's
+FindingCases = tuple[Finding, list[Case], list[Case]]
+
+
+def finding_cases(results: pd.DataFrame, tables: pd.DataFrame) -> list[FindingCases]:
+    """Every §4.3 finding tested on our numbers and on the dissertation's, on the layouts
+    and orders ours has: computed once for both the findings and the verdicts."""
     ours = summarise_results(results)
     pairs = set(zip(ours["layout"], ours["order"], strict=True))
     theirs = summarise_dissertation(tables)
@@ -189,10 +193,18 @@ def verdict_pairs(results: pd.DataFrame, tables: pd.DataFrame) -> list[tuple[str
         (lay, order) in pairs for lay, order in zip(theirs["layout"], theirs["order"], strict=True)
     ]
     theirs = theirs[keep]
-    return [
-        (finding.claim, verdict(finding.test(ours)), verdict(finding.test(theirs)))
-        for finding in FINDINGS
-    ]
+    return [(finding, finding.test(ours), finding.test(theirs)) for finding in FINDINGS]
+
+
+def verdicts(found: list[FindingCases]) -> list[tuple[str, str, str]]:
+    """(claim, our verdict, the verdict on the dissertation's own numbers) of each finding."""
+    return [(finding.claim, verdict(ours), verdict(theirs)) for finding, ours, theirs in found]
+
+
+def verdict_pairs(results: pd.DataFrame, tables: pd.DataFrame) -> list[tuple[str, str, str]]:
+    """(claim, our verdict, the verdict on the dissertation's own numbers) of every §4.3
+    finding, tested on the layouts and orders ours has."""
+    return verdicts(finding_cases(results, tables))
 
 
 def fidelity_shares(results: pd.DataFrame) -> dict[str, int]:

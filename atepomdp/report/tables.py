@@ -167,10 +167,10 @@ def side_by_side_markdown(ours: pd.DataFrame, theirs: pd.DataFrame, title: str) 
         "| " + " | ".join(head) + " |",
         "|---|---|" + "---:|" * len(columns),
     ]
-    for metric, stat in ours.index:
+    mine, other = ours[columns].to_numpy(), theirs.loc[ours.index, columns].to_numpy()
+    for (metric, stat), ours_row, theirs_row in zip(ours.index, mine, other, strict=True):
         cells = []
-        for column in columns:
-            a, b = ours.loc[(metric, stat), column], theirs.loc[(metric, stat), column]
+        for column, a, b in zip(columns, ours_row, theirs_row, strict=True):
             if pd.isna(a) and pd.isna(b):
                 first = next(m for t, m in columns if t == column[0])
                 cells.append("" if column[1] != first else "N/A")

@@ -67,10 +67,12 @@ Rows = dict[tuple[str, str, str, str], dict[str, Any]]
 def summary_rows(summary: pd.DataFrame) -> Rows:
     """Each team's summary row as a dict (the first, should one repeat), read once, so a
     case looks a team up without scanning the frame."""
-    keys = zip(summary["layout"], summary["order"], summary["team"], summary["belief"], strict=True)
+    columns = [str(c) for c in summary.columns]
+    at = [columns.index(name) for name in ("layout", "order", "team", "belief")]
     rows: Rows = {}
-    for key, row in zip(keys, summary.to_dict("records"), strict=True):
-        rows.setdefault(key, row)
+    for values in summary.to_numpy(dtype=object):  # native Python values, as to_dict gives
+        key = (values[at[0]], values[at[1]], values[at[2]], values[at[3]])
+        rows.setdefault(key, dict(zip(columns, values, strict=True)))
     return rows
 
 
