@@ -16,9 +16,10 @@ import pytest
 
 from atepomdp.report.build import write_report
 from atepomdp.report.data import dissertation_table, load_dissertation_tables
-from atepomdp.report.findings.framework import verdict
+from atepomdp.report.fidelity import finding_cases
+from atepomdp.report.findings.framework import summary_rows, verdict
 from atepomdp.report.findings.rules import FINDINGS
-from atepomdp.report.summaries import summarise_dissertation
+from atepomdp.report.summaries import summarise_dissertation, summarise_results
 from atepomdp.report.tables import results_table, to_csv, to_latex, to_markdown
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -180,6 +181,47 @@ def test_findings_on_the_dissertations_numbers() -> None:
     assert case.holds and f"{3.4 / 0.35:.2f}" in case.detail
     # arranged order: D partial loses to Distance on Sample (19 vs 18.2) and 5x5A (17 vs 16.45)
     assert verdict(by["d-arranged"].test(summary)) == "partly (4 of 6)"
+
+
+def test_summary_rows_keep_each_teams_first_row_as_plain_values() -> None:
+    """A team is looked up by (layout, order, team, belief); a repeated one keeps its
+    first row, and the values are plain Python numbers, as a row's `to_dict` gives."""
+    summary = pd.DataFrame(
+        {
+            "layout": ["sample", "sample", "sample"],
+            "order": ["random", "random", "random"],
+            "team": ["human", "ate-d", "human"],
+            "belief": ["", "partial", ""],
+            "total": [12.5, 19.75, 99.0],
+            "collisions": [0.0, float("nan"), 1.0],
+        }
+    )
+    rows = summary_rows(summary)
+    assert set(rows) == {
+        ("sample", "random", "human", ""),
+        ("sample", "random", "ate-d", "partial"),
+    }
+    human = rows[("sample", "random", "human", "")]
+    assert human == summary.iloc[0].to_dict()
+    assert type(human["total"]) is float and human["total"] == 12.5
+    assert pd.isna(rows[("sample", "random", "ate-d", "partial")]["collisions"])
+
+
+def test_finding_cases_test_each_finding_on_both_sides(frame: pd.DataFrame) -> None:
+    """Tested once, each finding has the cases its own test gives on our summary and on
+    the dissertation's numbers of the tables ours ran (here Sample in random order only)."""
+    tables = load_dissertation_tables()
+    ours = summarise_results(frame)
+    sample = summarise_dissertation(tables)
+    sample = sample[(sample["layout"] == "sample") & (sample["order"] == "random")]
+    found = finding_cases(frame, tables)
+    assert [finding.key for finding, _, _ in found] == [f.key for f in FINDINGS]
+    for finding, mine, theirs in found:
+        assert mine == finding.test(ours)
+        assert theirs == finding.test(sample)
+    # table 4.1: Human 13.6 is below every robot team (the best, Distance, 14.95)
+    human_bound = next(theirs for finding, _, theirs in found if finding.key == "human-bound")
+    assert [(c.where, c.holds) for c in human_bound] == [("sample/random", True)]
 
 
 def test_write_report_files(frame: pd.DataFrame, tmp_path: Path) -> None:
