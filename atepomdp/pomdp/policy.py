@@ -23,6 +23,9 @@ import numpy as np
 from atepomdp.errors import PolicyError
 
 DEFAULT_TIE_TOLERANCE = 1e-9  # relative to max(1, |V(b)|)
+#: single beliefs whose chosen vector a policy remembers (a robot meets the same beliefs
+#: episode after episode; with thousands of vectors the product is its costliest step)
+CHOSEN_MEMO_SIZE = 4096
 IMPOSSIBLE = -1  # the successor of an observation that cannot follow a node's action
 
 
@@ -87,6 +90,8 @@ class AlphaVectorPolicy:
         self.tie_tolerance = float(tie_tolerance)
         # vector indices sorted by (action, vector index): the tie-breaking order
         self._order = np.lexsort((np.arange(len(actions)), actions))
+        # (tolerance, belief bytes) -> the vector chosen there: the vectors never change
+        self._chosen: dict[tuple[float, bytes], int] = {}
 
     @classmethod
     def from_alpha(
@@ -135,13 +140,28 @@ class AlphaVectorPolicy:
         return float(values[0]) if np.ndim(b) == 1 else values
 
     def best_vector(self, b: np.ndarray) -> int | np.ndarray:
-        """The index of the vector chosen at b (ties: lowest action, then lowest index)."""
-        scores = self._beliefs(b) @ self.vectors.T  # (N, K)
+        """The index of the vector chosen at b (ties: lowest action, then lowest index);
+        remembered per single belief, so a belief met again costs a lookup."""
+        beliefs = self._beliefs(b)
+        if np.ndim(b) != 1:
+            return self._choose(beliefs)
+        key = (self.tie_tolerance, beliefs.tobytes())
+        found = self._chosen.get(key)
+        if found is None:
+            found = int(self._choose(beliefs)[0])
+            if len(self._chosen) >= CHOSEN_MEMO_SIZE:
+                self._chosen.clear()
+            self._chosen[key] = found
+        return found
+
+    def _choose(self, beliefs: np.ndarray) -> np.ndarray:
+        """The chosen vector's index at each belief of an (N, S) array."""
+        scores = beliefs @ self.vectors.T  # (N, K)
         best = scores.max(axis=1, keepdims=True)
         tied = scores >= best - self.tie_tolerance * np.maximum(1.0, np.abs(best))
         first = np.argmax(tied[:, self._order], axis=1)  # first tied in tie-breaking order
-        chosen = self._order[first]
-        return int(chosen[0]) if np.ndim(b) == 1 else chosen
+        chosen: np.ndarray = self._order[first]
+        return chosen
 
     def action(self, b: np.ndarray) -> int | np.ndarray:
         """The greedy action index at b (an array for beliefs (N, S))."""

@@ -78,6 +78,34 @@ def test_ties_prefer_lowest_action_then_lowest_vector() -> None:
     assert AlphaVectorPolicy(worse, [2, 1, 1, 0], ["a", "b", "c"]).action(b) == 2
 
 
+def test_a_remembered_choice_is_the_computed_one_per_belief_and_tolerance() -> None:
+    """The choice at a single belief is remembered (a robot meets the same beliefs
+    again): asked again, in any order, every belief gets the choice of a fresh policy,
+    by its bytes alone; a changed tolerance is a new question, and a full memo starts
+    over rather than answer wrongly."""
+    beliefs = np.random.default_rng(3).dirichlet([1, 1], size=40)
+    fresh = [AlphaVectorPolicy(VECTORS, ACTIONS, NAMES).best_vector(b) for b in beliefs]
+    p = policy()
+    first = [p.best_vector(b) for b in beliefs]
+    again = [p.best_vector(b.copy()) for b in beliefs[::-1]][::-1]
+    assert first == again == fresh
+    assert p.best_vector(beliefs[0].tolist()) == fresh[0]  # a list is the same belief
+    # at (0.5, 0.5) the values are 2.5, 1, 2.5, 4: vector 3 alone is best, but within
+    # half of max(1, |4|) = 4 of it lie 2.5 and 2.5 too, and action 0 is the lowest
+    hedge = np.array([0.5, 0.5])
+    assert p.best_vector(hedge) == 3
+    p.tie_tolerance = 0.5
+    assert p.best_vector(hedge) == 0
+    small = AlphaVectorPolicy(VECTORS, ACTIONS, NAMES)
+    monkey = pytest.MonkeyPatch()
+    monkey.setattr("atepomdp.pomdp.policy.CHOSEN_MEMO_SIZE", 3)
+    try:
+        assert [small.best_vector(b) for b in beliefs] == fresh
+        assert len(small._chosen) <= 3
+    finally:
+        monkey.undo()
+
+
 def test_bad_inputs_are_policy_errors() -> None:
     with pytest.raises(PolicyError, match=r"shape \(3,\)"):
         policy().value(np.array([0.2, 0.3, 0.5]))
