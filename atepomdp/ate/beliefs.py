@@ -74,13 +74,16 @@ def on_the_way(
 ) -> np.ndarray:
     """Uniform over the states k moves into the (perspective, task) trajectories long
     enough (k None: over all their states): a person known to be still on one of them."""
-    chosen = []
+    starts = _trajectory_starts(model)
+    chosen: list[int] = []
     for perspective, task in trajectories:
-        length = len(model.trajectory(perspective, task))
+        if (perspective, task) not in starts:
+            model.trajectory(perspective, task)  # the model's error naming what it lacks
+        offset, length = starts[(perspective, task)]
         if k is None:
-            chosen += [model.state(task, j, perspective) for j in range(length + 1)]
+            chosen += range(offset, offset + length + 1)
         elif k <= length:
-            chosen.append(model.state(task, k, perspective))
+            chosen.append(offset + k)
     if not chosen:
         raise BeliefError(f"no trajectory of the person's way fits k = {k}")
     return _uniform(model, chosen, "the way")
@@ -151,11 +154,27 @@ def _states(
     if isinstance(model, RobustAteModel):
         return model.weighted_states(k, tasks, where)
     out: dict[int, float] = {}
+    offset = 0  # trajectory i's states follow those of the ones before it (`AteModel.state`)
     for t in model.trajectories:
+        length = len(t)
         if t.task in tasks and t.perspective in where:
-            ks = range(len(t) + 1) if k is None else ([k] if k <= len(t) else [])
-            out.update((model.state(t.task, j, t.perspective), 1.0) for j in ks)
+            if k is None:
+                out.update((offset + j, 1.0) for j in range(length + 1))
+            elif k <= length:
+                out[offset + k] = 1.0
+        offset += length + 1
     return out
+
+
+def _trajectory_starts(model: AteModel) -> dict[tuple[str, str], tuple[int, int]]:
+    """(perspective, task) -> (the trajectory's first state, its length): its states
+    follow those of the trajectories before it (`AteModel.state`)."""
+    starts: dict[tuple[str, str], tuple[int, int]] = {}
+    offset = 0
+    for t in model.trajectories:
+        starts.setdefault((t.perspective, t.task), (offset, len(t)))
+        offset += len(t) + 1
+    return starts
 
 
 def _weighted(model: AteModel, weights: dict[int, float], what: str) -> np.ndarray:

@@ -445,16 +445,11 @@ class FullAteRobot(BeliefRobot):
         """Whether its belief holds only trajectory ends (the person collected at the last
         observed step) and its policy waits: the belief has no future, a new phase begins."""
         assert self.model is not None and self.policy is not None and self.b is not None
-        held = [self.model.state_of(int(s)) for s in np.flatnonzero(self.b > 0)]
-        if not held:
-            return False
-        ends = True
-        for where in held:
-            if where is None:
-                return False
-            perspective, task, k = where
-            ends = ends and k == len(self.model.trajectory(perspective, task))
-        return ends and int(self.policy.action(self.b)) == AteModel.WAIT
+        held = np.flatnonzero(self.b > 0)
+        ends = _trajectory_ends(self.model)
+        if not held.size or held[-1] >= len(ends):
+            return False  # nothing held, or the terminal state
+        return bool(ends[held].all()) and int(self.policy.action(self.b)) == AteModel.WAIT
 
     def _impossible(self, view: View) -> None:
         """An observation its belief cannot explain: the person left the modelled
@@ -539,3 +534,11 @@ class FullAteRobot(BeliefRobot):
             self.b = None
             return False
         return True
+
+
+def _trajectory_ends(model: AteModel) -> np.ndarray:
+    """Per state before terminal: whether it is a trajectory's last (its object collected)."""
+    lengths = [len(t) + 1 for t in model.trajectories]
+    ends = np.zeros(sum(lengths), dtype=bool)
+    ends[np.cumsum(lengths) - 1] = True
+    return ends
