@@ -468,6 +468,42 @@ def episode_setup(
     return world, start, np.random.default_rng([config.seed, episode, 1])
 
 
+def episode_rows(
+    layout: Layout,
+    config: SimulationConfig,
+    *,
+    behaviours: Behaviours | None = None,
+    policies: Banks | None = None,
+    trace: list[str] | None = None,
+    after_episode: Callable[[int, World, list[Teammate]], None] | None = None,
+    collision_free: dict[int, list[dict[str, Any]]] | None = None,
+) -> list[dict[str, Any]]:
+    """The rows `simulate` makes its frame of: one per episode and teammate
+    (`metrics.EPISODE_COLUMNS`, then ``start`` and ``order_of_tasks``); the arguments are
+    `simulate`'s."""
+    config.check()
+    behaviours = behaviours or learn_behaviours(layout)
+    mates = teams.make(replace(config, belief=config.robot_belief), behaviours, policies)
+    rows = []
+    reuse = collision_free is not None and trace is None and after_episode is None
+    for episode in range(config.episodes):
+        if reuse and collision_free is not None and episode in collision_free:
+            rows += [dict(row) for row in collision_free[episode]]
+            continue
+        world, start, play = episode_setup(layout, behaviours, config, episode)
+        lines = trace if (trace is not None and episode == 0) else None
+        walks = (config.seed, episode)
+        ran = run_episode(world, mates, start, play, config.collision_cost, lines, walks)
+        for row in ran:
+            row.update(episode=episode, start=start, order_of_tasks=",".join(world.order))
+        rows += ran
+        if collision_free is not None and all(row["collisions"] == 0 for row in ran):
+            collision_free[episode] = [dict(row) for row in ran]
+        if after_episode is not None:
+            after_episode(episode, world, mates)
+    return rows
+
+
 def simulate(
     layout: str | Layout,
     config: SimulationConfig | None = None,
@@ -476,6 +512,7 @@ def simulate(
     policies: Banks | None = None,
     trace: list[str] | None = None,
     after_episode: Callable[[int, World, list[Teammate]], None] | None = None,
+    collision_free: dict[int, list[dict[str, Any]]] | None = None,
     **options: Any,
 ) -> pd.DataFrame:
     """Run a team's episodes; one row per episode and teammate.
@@ -490,6 +527,11 @@ def simulate(
         trace: collects one line per step of the first episode.
         after_episode: called as ``after_episode(episode, world, team)`` after each
             episode (a study reads the world's events and the robot's indications).
+        collision_free: the rows of episodes of this configuration at any collision cost
+            that had no collision, by episode: such an episode never met the cost, so it
+            is the same at every cost; those held are taken as they are (not with
+            ``trace`` or ``after_episode``, which need the episode run), and every
+            episode run without a collision is added.
         **options: fields of `SimulationConfig`.
 
     Returns:
@@ -499,19 +541,16 @@ def simulate(
     config = replace(config or SimulationConfig(), **options)
     config.check()
     layout = layout if isinstance(layout, Layout) else layouts.load(layout)
-    behaviours = behaviours or learn_behaviours(layout)
     belief = config.robot_belief
-    mates = teams.make(replace(config, belief=belief), behaviours, policies)
-    rows = []
-    for episode in range(config.episodes):
-        world, start, play = episode_setup(layout, behaviours, config, episode)
-        lines = trace if (trace is not None and episode == 0) else None
-        walks = (config.seed, episode)
-        for row in run_episode(world, mates, start, play, config.collision_cost, lines, walks):
-            row.update(episode=episode, start=start, order_of_tasks=",".join(world.order))
-            rows.append(row)
-        if after_episode is not None:
-            after_episode(episode, world, mates)
+    rows = episode_rows(
+        layout,
+        config,
+        behaviours=behaviours,
+        policies=policies,
+        trace=trace,
+        after_episode=after_episode,
+        collision_free=collision_free,
+    )
     frame = episode_frame(rows)
     frame["layout"] = layout.name
     frame["team"] = config.team
