@@ -6,14 +6,23 @@ a half-written file never exists. A stored file is resumed only when it checks
 (`check_result`: columns, one row per episode and teammate, counts); one that does not
 is simulated again, with a `ResumeWarning`. Results are gathered in the configurations' order,
 so the combined frame is the same whatever --jobs is.
+
+A simulator with `rows` (`RowSimulator`) gives its episodes as rows, written as CSV
+without a frame in between; a file in that plain form (no quoting, every field as written)
+is checked line by line, and anything else by reading it as a frame, so a file is only
+resumed when the frame check would take it too.
 """
 
 from __future__ import annotations
 
+import csv
+import io
+import re
 import warnings
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
 
 import pandas as pd
 
@@ -33,6 +42,20 @@ RESULT_COLUMNS: tuple[str, ...] = CONFIG_COLUMNS + KEPT_COLUMNS
 
 Simulator = Callable[[Configuration, int, int], pd.DataFrame]
 """simulate(config, episodes, seed) -> one row per episode and teammate."""
+
+HEADER = ",".join(RESULT_COLUMNS)  # a result file's first line
+
+
+@runtime_checkable
+class RowSimulator(Protocol):
+    """A simulator that also gives its episodes as rows (one dict per episode and
+    teammate, with at least `KEPT_COLUMNS`), so no frame need be built."""
+
+    def __call__(self, config: Configuration, episodes: int, seed: int) -> pd.DataFrame:
+        """One row per episode and teammate."""
+
+    def rows(self, config: Configuration, episodes: int, seed: int) -> list[dict[str, Any]]:
+        """The same episodes as rows."""
 
 
 def store_folder(root: Path, episodes: int, seed: int, version: str = "") -> Path:
@@ -63,20 +86,52 @@ def tidy(frame: pd.DataFrame, config: Configuration) -> pd.DataFrame:
     return out.reset_index(drop=True)
 
 
+def tidy_text(rows: Sequence[dict[str, Any]], config: Configuration) -> str:
+    """The CSV text of `tidy` of these rows' frame, written from the rows directly (the
+    same writer, so the same bytes)."""
+    missing = [c for c in KEPT_COLUMNS if any(c not in row for row in rows) or not rows]
+    if missing:
+        raise ExperimentError(
+            f"{config.key}: the simulation's result lacks column(s) {', '.join(missing)}"
+        )
+    head = [getattr(config, column) for column in CONFIG_COLUMNS]
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(RESULT_COLUMNS)
+    for row in rows:
+        kept = [str(row[c]) if c == "teammate" else row[c] for c in KEPT_COLUMNS]
+        writer.writerow([*head, *kept])
+    return buffer.getvalue()
+
+
+def result_text(simulate: Simulator, config: Configuration, episodes: int, seed: int) -> str:
+    """The CSV text of one configuration's result file (from rows when the simulator
+    gives them, else from its frame)."""
+    seed = configuration_seed(seed, config)
+    if isinstance(simulate, RowSimulator):
+        return tidy_text(simulate.rows(config, episodes, seed), config)
+    return _io.csv_text(tidy(simulate(config, episodes, seed), config))
+
+
 def run_one(
     simulate: Simulator, config: Configuration, episodes: int, seed: int, store: Path
 ) -> Path:
     """Simulate one configuration and write its tidy result atomically; returns the file."""
-    frame = tidy(simulate(config, episodes, configuration_seed(seed, config)), config)
+    text = result_text(simulate, config, episodes, seed)
     path = result_path(store, config)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _io.write_csv(path, frame)
+    _io.write_text(path, text)
     return path
 
 
 def read_result(path: Path) -> pd.DataFrame:
     """Read one configuration's result file back with stable dtypes."""
-    return pd.read_csv(path, dtype={"belief": str, "teammate": str}, keep_default_na=False)
+    return _read_csv(path)
+
+
+def _read_csv(source: Path | io.StringIO) -> pd.DataFrame:
+    """Result rows from a file or a text, with the dtypes every reader uses."""
+    return pd.read_csv(source, dtype={"belief": str, "teammate": str}, keep_default_na=False)
 
 
 def teammates_of(team: str) -> int:
@@ -88,7 +143,71 @@ def teammates_of(team: str) -> int:
 def check_result(path: Path, config: Configuration, episodes: int) -> str:
     """What is wrong with a stored result file ("" when it is whole): it must read as CSV
     with exactly `RESULT_COLUMNS`, name this configuration on every row, hold each
-    episode 0 … episodes − 1 once per teammate, and counts that are whole and >= 0."""
+    episode 0 … episodes − 1 once per teammate, and counts that are whole and >= 0.
+
+    A file in the plain form the runner writes is checked line by line
+    (`plainly_whole`); any other is read as a frame and checked column by column.
+    """
+    try:
+        if plainly_whole(Path(path).read_text(encoding="utf-8"), config, episodes):
+            return ""
+    except (OSError, UnicodeDecodeError):
+        pass  # the frame check names what is wrong
+    return _frame_problems(path, config, episodes)
+
+
+_COUNT = re.compile(r"[0-9]{1,18}")  # a whole count >= 0 as the CSV writer writes it
+# a plain line after the configuration's values: the episode (group 1), the teammate (no
+# comma, quote or carriage return), then every other kept column's count
+assert KEPT_COLUMNS[:2] == ("episode", "teammate"), "the plain line's order"
+_PLAIN_TAIL = re.compile(
+    rf"({_COUNT.pattern}),[^,\"\r]*" + rf"(?:,{_COUNT.pattern})" * (len(KEPT_COLUMNS) - 2)
+)
+_WORD = re.compile(r"[A-Za-z0-9_-]+")  # a name, read back as text unless it is a number
+
+
+def _plain_name(value: object) -> bool:
+    """Whether a configuration's value reads back from CSV as the same text: a word that
+    is not a number, boolean or NaN in any reader's eyes, or (a belief) empty."""
+    text = str(value)
+    if text == "":
+        return True
+    if not _WORD.fullmatch(text) or text.lower() in ("true", "false"):
+        return False
+    try:
+        float(text)
+    except ValueError:
+        return True
+    return False
+
+
+def plainly_whole(text: str, config: Configuration, episodes: int) -> bool:
+    """Whether ``text`` is a whole result of ``config`` in the runner's plain form: the
+    header, then one line per episode and teammate, each this configuration's values as
+    written, the episode and counts as digits, no quoting, and each episode 0 …
+    episodes − 1 once per teammate. True only where `check_result`'s frame check holds
+    too; False says nothing (that check decides)."""
+    names = [config.layout, config.order, config.team, config.belief]
+    if not all(_plain_name(v) for v in names) or not _COUNT.fullmatch(str(config.collision_cost)):
+        return False
+    lines = text.split("\n")
+    size = teammates_of(config.team)
+    if lines[0] != HEADER or lines[-1] != "" or len(lines) != episodes * size + 2:
+        return False
+    prefix = ",".join([*names, str(config.collision_cost)]) + ","
+    start = len(prefix)
+    seen: dict[int, int] = {}
+    for line in lines[1:-1]:
+        match = _PLAIN_TAIL.fullmatch(line, start) if line.startswith(prefix) else None
+        if match is None:
+            return False
+        episode = int(match[1])
+        seen[episode] = seen.get(episode, 0) + 1
+    return sorted(seen) == list(range(episodes)) and all(n == size for n in seen.values())
+
+
+def _frame_problems(path: Path, config: Configuration, episodes: int) -> str:
+    """`check_result` of a file read as a frame."""
     try:
         frame = read_result(path)
     except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError) as exc:
@@ -155,6 +274,32 @@ def run_configurations(
     return gather(configs, store)
 
 
+def task_key(config: Configuration) -> tuple[str, ...]:
+    """Which configurations one worker task runs together: those of a layout whose robot
+    thinks with the same policy bank (the worker loads each policy once), and otherwise
+    every cost of one configuration (its collision-free episodes are simulated once)."""
+    team = teams.get(config.team)
+    if team.ate:
+        return (config.layout, team.bank_name())
+    return (config.layout, config.order, config.team, config.belief)
+
+
+def tasks(configs: Iterable[Configuration]) -> list[list[Configuration]]:
+    """The configurations grouped by `task_key`, in the order each group first appears,
+    each group in the given order."""
+    groups: dict[tuple[str, ...], list[Configuration]] = {}
+    for config in configs:
+        groups.setdefault(task_key(config), []).append(config)
+    return list(groups.values())
+
+
+def run_task(
+    simulate: Simulator, configs: Sequence[Configuration], episodes: int, seed: int, store: Path
+) -> list[Path]:
+    """`run_one` for each configuration of a task, in order (a worker's task)."""
+    return [run_one(simulate, config, episodes, seed, store) for config in configs]
+
+
 def _run_parallel(
     todo: Iterable[Configuration],
     simulate: Simulator,
@@ -164,24 +309,34 @@ def _run_parallel(
     jobs: int,
     on_done: Callable[[Configuration, bool], None] | None,
 ) -> None:
-    """Run configurations in `jobs` worker processes; an interruption or a failure stops
-    the workers at once (`atepomdp._lifetime.worker_pool`)."""
+    """Run configurations in `jobs` worker processes, a task (`tasks`) at a time; an
+    interruption or a failure stops the workers at once (`atepomdp._lifetime.worker_pool`)."""
     with worker_pool(jobs) as pool:
-        pending: dict[Future[Path], Configuration] = {
-            pool.submit(run_one, simulate, config, episodes, seed, store): config for config in todo
+        pending: dict[Future[list[Path]], list[Configuration]] = {
+            pool.submit(run_task, simulate, group, episodes, seed, store): group
+            for group in tasks(todo)
         }
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
-                config = pending.pop(future)
+                group = pending.pop(future)
                 future.result()
                 if on_done is not None:
-                    on_done(config, False)
+                    for config in group:
+                        on_done(config, False)
 
 
 def gather(configs: Sequence[Configuration], store: Path) -> pd.DataFrame:
-    """All configurations' results from the store, concatenated in the given order."""
-    frames = [read_result(result_path(store, config)) for config in configs]
-    if not frames:
+    """All configurations' results from the store, concatenated in the given order: read
+    as one text when every file starts with the header (one parse, not one per file),
+    else file by file."""
+    if not configs:
         return pd.DataFrame(columns=list(RESULT_COLUMNS))
-    return pd.concat(frames, ignore_index=True)
+    paths = [result_path(store, config) for config in configs]
+    texts = [path.read_text(encoding="utf-8") for path in paths]
+    first = HEADER + "\n"
+    if not all(text.startswith(first) for text in texts):
+        return pd.concat([read_result(path) for path in paths], ignore_index=True)
+    bodies = [text[len(first) :] for text in texts]
+    whole = first + "".join(b if b.endswith("\n") or not b else b + "\n" for b in bodies)
+    return _read_csv(io.StringIO(whole))

@@ -4,12 +4,16 @@ A thin adapter: it maps a `Configuration` to a `SimulationConfig`, and hands the
 simulation the policy bank its team names (`atepomdp.ate.bank.bank_for`) whose solve
 function is the preparation stage's `Planner`, so every policy comes out of the solution
 cache. Banks are kept per process and layout: a worker loads each policy once however many
-configurations it runs.
+configurations it runs. So are the episodes that had no collision, per configuration less
+its cost: the cost never entered them, so the sweep takes them as they are at every other
+cost and simulates only those that collided.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import functools
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import pandas as pd
 
@@ -19,15 +23,25 @@ from atepomdp.ate.model import AteModel
 from atepomdp.ate.planning import Planner
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.experiment.grid import Configuration
+from atepomdp.layouts import Layout
 from atepomdp.pomdp.protocols import PolicyBank
-from atepomdp.simulation.loop import SimulationConfig, simulate
+from atepomdp.simulation.loop import SimulationConfig, episode_rows, simulate
 
 _BANKS: dict[tuple[str, str, str], PolicyBank[AteModel]] = {}
+# (layout, planner fingerprint, configuration at cost 0) -> collision-free episodes' rows
+_COLLISION_FREE: dict[tuple[str, str, SimulationConfig], dict[int, list[dict[str, Any]]]] = {}
+
+
+@functools.lru_cache(maxsize=64)
+def _layout(name: str) -> Layout:
+    """A shipped layout, parsed once per process (a `Layout` is immutable)."""
+    return layouts.load(name)
 
 
 @dataclass(frozen=True)
 class Simulation:
-    """simulate(config, episodes, seed) with the ATE robots solving through `solver`."""
+    """simulate(config, episodes, seed) with the ATE robots solving through `solver`;
+    `rows` gives the same episodes as rows, before they become a frame."""
 
     solver: Planner = field(default_factory=Planner)
 
@@ -36,21 +50,47 @@ class Simulation:
         `S-full`), made on first use."""
         key = (layout, name, self.solver.fingerprint)
         if key not in _BANKS:
-            behaviours = learn_behaviours(layouts.load(layout))
+            behaviours = learn_behaviours(_layout(layout))
             _BANKS[key] = bank_for(behaviours, name, solve=self.solver.solve)
         return _BANKS[key]
 
     def __call__(self, config: Configuration, episodes: int, seed: int) -> pd.DataFrame:
         """Simulate `episodes` episodes of one configuration; one row per episode and mate."""
-        run = SimulationConfig(
-            team=config.team,
-            belief=config.belief or None,
-            order=config.order,
-            episodes=episodes,
-            seed=seed,
-            collision_cost=config.collision_cost,
+        run = _run(config, episodes, seed)
+        return simulate(
+            _layout(config.layout),
+            run,
+            policies=lambda name: self.bank(config.layout, name),
+            collision_free=self.collision_free(config.layout, run),
         )
-        return simulate(config.layout, run, policies=lambda name: self.bank(config.layout, name))
+
+    def rows(self, config: Configuration, episodes: int, seed: int) -> list[dict[str, Any]]:
+        """The episodes of `__call__` as `episode_rows` gives them (no frame is built)."""
+        run = _run(config, episodes, seed)
+        return episode_rows(
+            _layout(config.layout),
+            run,
+            policies=lambda name: self.bank(config.layout, name),
+            collision_free=self.collision_free(config.layout, run),
+        )
+
+    def collision_free(self, layout: str, run: SimulationConfig) -> dict[int, list[dict[str, Any]]]:
+        """This process's collision-free episodes of a configuration at any cost (the
+        ``collision_free`` of `simulate`), keyed by everything but the cost."""
+        key = (layout, self.solver.fingerprint, replace(run, collision_cost=0))
+        return _COLLISION_FREE.setdefault(key, {})
+
+
+def _run(config: Configuration, episodes: int, seed: int) -> SimulationConfig:
+    """The simulation's configuration of one experiment configuration."""
+    return SimulationConfig(
+        team=config.team,
+        belief=config.belief or None,
+        order=config.order,
+        episodes=episodes,
+        seed=seed,
+        collision_cost=config.collision_cost,
+    )
 
 
 simulate_configuration = Simulation()
