@@ -26,7 +26,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import pandas as pd
 
-from atepomdp import _io
+from atepomdp import _io, layouts
 from atepomdp._lifetime import worker_pool
 from atepomdp.errors import ExperimentError, ResumeWarning
 from atepomdp.experiment.grid import Configuration, configuration_seed
@@ -285,12 +285,19 @@ def task_key(config: Configuration) -> tuple[str, ...]:
 
 
 def tasks(configs: Iterable[Configuration]) -> list[list[Configuration]]:
-    """The configurations grouped by `task_key`, in the order each group first appears,
-    each group in the given order."""
+    """The configurations grouped by `task_key`, each group in the given order; the
+    groups heaviest first (those of a policy bank, the largest layouts' first, then the
+    rest as they first appear), so no worker is left with a long task at the end."""
     groups: dict[tuple[str, ...], list[Configuration]] = {}
     for config in configs:
         groups.setdefault(task_key(config), []).append(config)
-    return list(groups.values())
+    return sorted(groups.values(), key=_lightness)
+
+
+def _lightness(group: list[Configuration]) -> tuple[int, int]:
+    """Sorts heavy tasks first: a bank's before the others, larger layouts first."""
+    layout = layouts.load(group[0].layout)
+    return (0 if teams.get(group[0].team).ate else 1, -layout.n_rows * layout.n_cols)
 
 
 def run_task(

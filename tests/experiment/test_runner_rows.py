@@ -145,6 +145,9 @@ def test_tasks_group_a_banks_configurations_and_a_configurations_costs() -> None
     for group in groups:
         assert len({task_key(c) for c in group}) == 1
         assert group == [c for c in configs if task_key(c) == task_key(group[0])]
+    banked = [len(task_key(g[0])) == 2 for g in groups]  # heaviest first: banks, 6x6's
+    assert banked == sorted(banked, reverse=True)
+    assert [g[0].layout for g in groups[:4]] == ["6x6"] * 4
     by_key = {task_key(g[0]): g for g in groups}
     d_full = by_key[("6x6", "D-full")]
     assert {(c.order, c.belief, c.collision_cost) for c in d_full} == {
