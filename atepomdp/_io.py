@@ -44,6 +44,13 @@ def recording() -> Iterator[list[Path]]:
         _recorders.remove(written)
 
 
+def record_written(paths: list[Path]) -> None:
+    """Count files another process wrote for this one (its workers) as written here, in
+    every open `recording()` block."""
+    for written in _recorders:
+        written.extend(paths)
+
+
 def write_text(path: str | os.PathLike[str], text: str, *, durable: bool = True) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically; the path written (``durable``: as
     for `write_bytes`)."""

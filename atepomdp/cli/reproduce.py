@@ -287,6 +287,7 @@ def _reproduce(
             fidelity=done.fidelity,
             fidelity_episodes=fidelity_episodes,
             timing=done.timing,
+            jobs=jobs,
         )
         done.seconds["report"] = time.perf_counter() - began
     facts = {

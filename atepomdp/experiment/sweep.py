@@ -10,6 +10,7 @@ cost cannot change them and their c₀ episodes stand for every c.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import pandas as pd
 
@@ -45,10 +46,11 @@ def simulated_curves(
     episodes = team_episodes(pd.concat([base_results, sweep_results], ignore_index=True))
     rows = []
     for keys, group in episodes.groupby(list(GROUP_KEYS), sort=False):
+        at_cost: dict[Any, pd.DataFrame] = dict(iter(group.groupby("collision_cost", sort=False)))
+        # a team without a robot has one cost only: the cost cannot change it
+        only = at_cost[group["collision_cost"].iloc[0]]
         for cost in cost_list:
-            at = group[group["collision_cost"] == cost]
-            if at.empty:  # a team without a robot: the cost cannot change it
-                at = group[group["collision_cost"] == group["collision_cost"].iloc[0]]
+            at = at_cost.get(cost, only)
             rows.append(
                 dict(
                     zip(GROUP_KEYS, keys, strict=True),

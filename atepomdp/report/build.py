@@ -6,12 +6,14 @@ no half-written output. Files written from the same numbers have the same bytes.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
 from atepomdp import _io
+from atepomdp._lifetime import worker_count, worker_pool
 from atepomdp.experiment.sweep import equation_lines, simulated_curves
 from atepomdp.report.data import (
     COST_FIGURES,
@@ -52,6 +54,29 @@ def write_tables(out: Path, results: pd.DataFrame) -> dict[tuple[str, str], dict
     return written
 
 
+#: one figure or picture set to draw: the function and its arguments (it returns its files)
+Drawing = tuple[Callable[..., Any], tuple[Any, ...]]
+
+
+def _draw(drawing: Drawing) -> list[Path]:
+    """Draw one figure or picture set; the files it wrote."""
+    draw, args = drawing
+    made = draw(*args)
+    return [Path(p) for p in made] if isinstance(made, list) else [Path(made)]
+
+
+def draw_all(drawings: Sequence[Drawing], jobs: int = 1) -> list[list[Path]]:
+    """Every drawing's files, in order; with ``jobs`` > 1 drawn by that many worker
+    processes (matplotlib draws on one core; the figures do not depend on each other),
+    and the files they wrote are recorded here as if this process had written them."""
+    if worker_count(jobs) <= 1 or len(drawings) <= 1:
+        return [_draw(d) for d in drawings]
+    with worker_pool(jobs) as pool:
+        drawn = list(pool.map(_draw, drawings))
+    _io.record_written([path for paths in drawn for path in paths])
+    return drawn
+
+
 def write_report(
     out: Path,
     results: pd.DataFrame,
@@ -68,12 +93,14 @@ def write_report(
     fidelity: pd.DataFrame | None = None,
     fidelity_episodes: int | None = None,
     timing: pd.DataFrame | None = None,
+    jobs: int = 1,
 ) -> Path:
     """Write every output of `make reproduce` into `out`; returns report.md's path.
 
     ``fidelity`` holds the episodes compared cell by cell with the dissertation's tables
     (default: ``results``), ``fidelity_episodes`` their number per configuration;
-    ``timing`` is the timing study's frame, when it ran."""
+    ``timing`` is the timing study's frame, when it ran; ``jobs`` processes draw the
+    figures."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     _io.write_csv(out / "episodes.csv", results, _FLOATS)
@@ -103,42 +130,43 @@ def write_report(
     inputs.fidelity = compared
     inputs.cells = fidelity_cells(compared, load_dissertation_tables())
     _io.write_csv(out / "fidelity.csv", inputs.cells, _FLOATS)
-    inputs.fidelity_figure = relative(
-        fidelity_figure(inputs.cells, out / "figures" / "fidelity-z.png", inputs.fidelity_episodes),
-        out,
-    )
     if timing is not None:
         inputs.timing = timing
         _io.write_csv(out / "timing.csv", timing, _FLOATS)
     inputs.tables = write_tables(out, results)
-    for layout in dict.fromkeys(results["layout"]):
-        path = total_time_figure(
-            results,
-            layout,
-            out / "figures" / f"fig{TOTAL_TIME_FIGURES.get(layout, 'x')}-{layout}-total-time.png",
-        )
+    figures = out / "figures"
+    shown = list(dict.fromkeys(results["layout"]))
+    drawings: list[Drawing] = [
+        (fidelity_figure, (inputs.cells, figures / "fidelity-z.png", inputs.fidelity_episodes))
+    ]
+    for layout in shown:
+        number = TOTAL_TIME_FIGURES.get(layout, "x")
+        path = figures / f"fig{number}-{layout}-total-time.png"
+        drawings.append((total_time_figure, (results, layout, path)))
+    for layout in shown:
+        number = COST_FIGURES.get(layout, "x")
+        path = figures / f"fig{number}-{layout}-collision-cost.png"
+        drawings.append((cost_figure, (curves, lines, layout, path)))
+    drawings += [(layout_pictures, (layout, out / "layouts")) for layout in shown]
+    drawn = iter(draw_all(drawings, jobs))
+    inputs.fidelity_figure = relative(next(drawn)[0], out)
+    for layout in shown:
         inputs.figures.append(
             (
                 f"Figure {TOTAL_TIME_FIGURES.get(layout, '')}: {layout}, average total time",
-                relative(path, out),
+                relative(next(drawn)[0], out),
             )
         )
-    for layout in dict.fromkeys(results["layout"]):
-        path = cost_figure(
-            curves,
-            lines,
-            layout,
-            out / "figures" / f"fig{COST_FIGURES.get(layout, 'x')}-{layout}-collision-cost.png",
-        )
+    for layout in shown:
         inputs.figures.append(
             (
                 f"Figure {COST_FIGURES.get(layout, '')}: {layout}, total time "
                 "against collision cost",
-                relative(path, out),
+                relative(next(drawn)[0], out),
             )
         )
-    for layout in dict.fromkeys(results["layout"]):
-        for picture in layout_pictures(layout, out / "layouts"):
+    for _ in shown:
+        for picture in next(drawn):
             inputs.pictures.append((picture.stem, relative(picture, out)))
     for source in model_files:
         source = Path(source)
