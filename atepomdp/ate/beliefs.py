@@ -70,11 +70,15 @@ def b_full(
 
 
 def on_the_way(
-    model: AteModel, trajectories: Iterable[tuple[str, str]], k: int | None
+    model: AteModel,
+    trajectories: Iterable[tuple[str, str]],
+    k: int | None,
+    starts: dict[tuple[str, str], tuple[int, int]] | None = None,
 ) -> np.ndarray:
     """Uniform over the states k moves into the (perspective, task) trajectories long
-    enough (k None: over all their states): a person known to be still on one of them."""
-    starts = _trajectory_starts(model)
+    enough (k None: over all their states): a person known to be still on one of them.
+    ``starts``: the model's `_trajectory_starts`, when the caller asks for many."""
+    starts = _trajectory_starts(model) if starts is None else starts
     chosen: list[int] = []
     for perspective, task in trajectories:
         if (perspective, task) not in starts:
@@ -126,12 +130,13 @@ def runtime_beliefs(model: AteModel) -> np.ndarray:
                 found.append(b_full(model, subset, where))
     if model.full and model.variant == "S":  # S still watching the person on its way
         known = {(t.perspective, t.task) for t in model.trajectories}
+        starts = _trajectory_starts(model)
         for p in model.perspectives:
             for u in _subsets(tasks):
                 way = [(p, x) for x in u if (p, x) in known]
                 for k in [*range(longest + 1), None]:
                     with contextlib.suppress(BeliefError):
-                        found.append(on_the_way(model, way, k))
+                        found.append(on_the_way(model, way, k, starts))
     return _distinct(found)
 
 

@@ -60,9 +60,11 @@ FULL_EXACT_MAX_STATES = 50  # larger full models go to the grid method directly
 SECONDS_PER_WORK = 3.5e-7
 #: how fast the forecast's growth slows: each epoch's growth factor is the previous one
 #: to this power (0: no more growth, 1: steady geometric growth). The ATE models' sets
-#: keep growing by a factor of about 3 for several epochs before they level off; 0.7 let
-#: no solve run past three times its budget on the measured runs
-GROWTH_DECAY = 0.7
+#: keep growing by a factor of about 3 for several epochs before they level off. Replayed
+#: on the measured runs, 0.85 lets 424 of the 604 models finish exactly in 12 s of CPU,
+#: one of them past twice its budget (3.1 s); 0.7 let 501 finish in 29 s, three of them
+#: past twice the budget (up to 3.9 s)
+GROWTH_DECAY = 0.85
 #: an exact run forecast to fit its budget is still stopped at this many times the budget
 #: of wall time, and never sooner than `GUARD_MIN_SECONDS` (a guard against a badly wrong
 #: forecast, counted as a miss). Generous, so that on a loaded machine (a load average of

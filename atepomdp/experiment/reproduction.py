@@ -294,10 +294,13 @@ def model_file_problems(row: dict[str, Any], folder: Path) -> str:
 
 
 def _remove_bad_model_files(solved: SolvedModels, models: Path) -> bool:
-    """Remove the files of every model whose files do not check (`model_file_problems`),
-    with a `ResumeWarning` each; whether there were any (they are then solved again)."""
+    """Remove the files of every model taken from an earlier run whose files do not check
+    (`model_file_problems`), with a `ResumeWarning` each; whether there were any (they are
+    then solved again). The files this run just wrote from its solutions are not read."""
     bad = False
     for row in solved.table.to_dict("records"):
+        if row["model"] not in solved.reused_models:
+            continue
         folder = models / str(row["layout"])
         problem = model_file_problems(row, folder)
         if not problem:

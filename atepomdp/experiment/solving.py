@@ -126,6 +126,8 @@ class SolvedModels:
     solver: Planner = field(default_factory=Planner)
     files: list[Path] = field(default_factory=list)
     reused: int = 0  # models taken from an earlier run (nothing solved, not even from cache)
+    #: their names: the only files a run did not just write itself
+    reused_models: set[str] = field(default_factory=set)
 
 
 def _grid_check(solver: Planner, model: AteModel, exact: Solution) -> float:
@@ -261,6 +263,14 @@ def configuration_models(configs: Sequence[Configuration]) -> list[tuple[ModelSp
     return entries
 
 
+def _largest_first(entry: ModelSpec) -> tuple[int, int, int]:
+    """A sort key that puts the largest models first without building them: full models,
+    then by the layout's cells, then by the tasks (a model holds a trajectory per task)."""
+    layout = layouts.load(entry.layout)
+    tasks = len(entry.tasks) if entry.tasks is not None else len(layout.tasks)
+    return (-int(entry.full), -layout.n_rows * layout.n_cols, -tasks)
+
+
 def prepare_policies(
     configs: Sequence[Configuration],
     models_dir: Path,
@@ -290,15 +300,18 @@ def prepare_policies(
         for args in work:
             results[args[0].name] = _solve_remembering(*args)
     else:
-        order = sorted(work, key=lambda a: -len(build(a[0]).pomdp.states))
+        for name in dict.fromkeys(entry.layout for entry, _ in entries):
+            learn_behaviours(layouts.load(name))  # once here: the forked workers inherit them
+        order = sorted(work, key=lambda a: _largest_first(a[0]))
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = {a[0].name: pool.submit(_solve_remembering, *a) for a in order}
             for name, future in futures.items():
                 results[name] = future.result()
-    rows, files, reused = [], [], 0
+    rows, files, reused_models = [], [], set()
     for entry, _ in entries:
         row, method, written, key = results[entry.name]
-        reused += bool(row.pop("reused", False))
+        if row.pop("reused", False):
+            reused_models.add(entry.name)
         rows.append(row)
         files += written
         solver.methods[entry.name] = method
@@ -308,4 +321,10 @@ def prepare_policies(
         _io.write_text(memory_path, json.dumps(memory, indent=1, sort_keys=True) + "\n")
     table = pd.DataFrame(rows, columns=list(SOLVER_COLUMNS))
     table["check"] = pd.to_numeric(table["check"], errors="coerce")
-    return SolvedModels(table=table, solver=solver, files=files, reused=reused)
+    return SolvedModels(
+        table=table,
+        solver=solver,
+        files=files,
+        reused=len(reused_models),
+        reused_models=reused_models,
+    )
