@@ -51,12 +51,14 @@ AUTO_MAX_STATES = 25
 EXACT_BUDGET_SECONDS = 1.0
 FULL_EXACT_BUDGET_SECONDS = 2.0  # per full model: at most the budget above
 FULL_EXACT_MAX_STATES = 50  # larger full models go to the grid method directly
-#: CPU seconds of one unit of `epoch_work` on the project's 2-core machine: the median of
-#: CPU seconds / work over the 312 epochs of at least 0.05 s CPU of the 604 models
+#: CPU seconds of one unit of `epoch_work` on the project's 2-core machine: about the
+#: median of CPU seconds / work over the epochs of at least 0.05 s CPU of the 604 models
 #: `reproduce` tries exactly, each run to 10 s, measured with
-#: `scripts/calibrate_planning.py gather` (CPU, not wall time: the machine is shared).
-#: The median, since stopping a solve that would fit costs only the grid's fraction of a
-#: second, while one let run on past its budget costs its whole solve
+#: `scripts/calibrate_planning.py gather` (CPU, not wall time: the machine is shared);
+#: `evaluate` gives 3.9e-7 over 329 such epochs, 3.5e-7 over the 312 where an epoch's
+#: CPU is its printed seconds' share of its own run's. The median, since stopping a solve
+#: that would fit costs only the grid's fraction of a second, while one let run on past
+#: its budget costs its whole solve
 SECONDS_PER_WORK = 3.5e-7
 #: how fast the forecast's growth slows: each epoch's growth factor is the previous one
 #: to this power (0: no more growth, 1: steady geometric growth). The ATE models' sets
