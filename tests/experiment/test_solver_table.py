@@ -22,7 +22,8 @@ from atepomdp.ate.planning import OUTCOME_COLUMNS
 from atepomdp.experiment.grid import experiment_grid
 from atepomdp.experiment.solving import SOLVER_COLUMNS, build, needed_models, prepare_policies
 
-BUDGET = 10.0
+#: the four level-off models' largest forecasts are about 55 s, the start model's far more
+BUDGET = 100.0
 
 
 @pytest.fixture
