@@ -37,6 +37,7 @@ from atepomdp.behaviours import learn_behaviours
 from atepomdp.errors import SolverError
 from atepomdp.experiment.grid import Configuration
 from atepomdp.formats import format_pomdp, write_pomdp
+from atepomdp.layouts import Layout
 from atepomdp.simulation import teams
 from atepomdp.solver.binary import binary_identity, find_binary
 from atepomdp.solver.pomdpsolve import Solution
@@ -263,10 +264,9 @@ def configuration_models(configs: Sequence[Configuration]) -> list[tuple[ModelSp
     return entries
 
 
-def _largest_first(entry: ModelSpec) -> tuple[int, int, int]:
+def _largest_first(entry: ModelSpec, layout: Layout) -> tuple[int, int, int]:
     """A sort key that puts the largest models first without building them: full models,
     then by the layout's cells, then by the tasks (a model holds a trajectory per task)."""
-    layout = layouts.load(entry.layout)
     tasks = len(entry.tasks) if entry.tasks is not None else len(layout.tasks)
     return (-int(entry.full), -layout.n_rows * layout.n_cols, -tasks)
 
@@ -300,9 +300,10 @@ def prepare_policies(
         for args in work:
             results[args[0].name] = _solve_remembering(*args)
     else:
-        for name in dict.fromkeys(entry.layout for entry, _ in entries):
-            learn_behaviours(layouts.load(name))  # once here: the forked workers inherit them
-        order = sorted(work, key=lambda a: _largest_first(a[0]))
+        loaded = {name: layouts.load(name) for name in dict.fromkeys(e.layout for e, _ in entries)}
+        for layout in loaded.values():
+            learn_behaviours(layout)  # once here: the forked workers inherit them
+        order = sorted(work, key=lambda a: _largest_first(a[0], loaded[a[0].layout]))
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = {a[0].name: pool.submit(_solve_remembering, *a) for a in order}
             for name, future in futures.items():
