@@ -3,15 +3,20 @@
 A `Departure` names a group of cells (by team, belief, metric, order and layout) and says
 what the tables, the text and our runs show about it; the fidelity section prints each
 group that still has cells outside 2 SE, with those cells. The timing study has its own
-finding (`timing_finding`), written from the study's numbers.
+finding (`timing_finding`), written from the study's numbers; the Distance groups add
+what Distance does over every placement the None and Human rows allow
+(`placement_bounds`, from the runs of scripts/bound_distance.py shipped with the package).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from importlib import resources
 
 import pandas as pd
+
+from atepomdp.report.fidelity import cell_label
 
 
 @dataclass(frozen=True)
@@ -70,7 +75,7 @@ DEPARTURES: tuple[Departure, ...] = (
         "finishes early. The dissertation's Distance thinks 3.3 to 9.2 steps off Sample. "
         "The text gives no second threshold and Sample's 4.00 ± 0.00 needs threshold 3; "
         "the geometry of 5x5A, 5x5C, 6x6 and 7x7 is only weakly determined "
-        "(docs/layouts.md), so part of this is the placement of the objects near H.",
+        "(docs/layouts.md), so part of this may be the placement of the objects near H.",
     ),
     Departure(
         "d-totals",
@@ -128,6 +133,58 @@ LAYOUT_CONFIDENCE: dict[str, str] = {
     "7x7": "the first reconstruction; the fit's best alternative ties with it within "
     "the seeds' spread (1027–1081 against 1033–1084). Low.",
 }
+
+
+def load_placement_bounds() -> pd.DataFrame:
+    """The robot teams' cells over placements that fit the None and Human rows, per cell
+    (atepomdp/data/placement_bounds.csv, written by scripts/bound_teams.py)."""
+    text = resources.files("atepomdp.data").joinpath("placement_bounds.csv")
+    with resources.as_file(text) as path:
+        return pd.read_csv(path, comment="#", dtype={"table": str}, keep_default_na=False)
+
+
+def placement_bounds(cells: pd.DataFrame, bounds: pd.DataFrame) -> str:
+    """What the robot teams do over the placements the None and Human rows allow, for
+    the departing ``cells`` that were run so: those no placement brings within 2 SE (the
+    rules depart, not the reconstruction) and those some placements do; "" if none."""
+    keyed = bounds.set_index(["layout", "order", "team", "belief", "metric"])
+    ruled, open_, counts = [], [], []
+    for row in cells.itertuples(index=False):
+        key = (row.layout, row.order, row.team, row.belief, row.metric)
+        if key not in keyed.index:
+            continue
+        bound = keyed.loc[key]
+        label = f"{row.table} {cell_label(row.team, row.belief, row.metric)}"
+        counts.append(int(bound["placements"]))
+        if int(bound["within"]) == 0:
+            ruled.append(f"{label} {bound['low']:.2f}–{bound['high']:.2f} against {row.theirs:.2f}")
+        else:
+            open_.append(f"{label} on {int(bound['within'])} of {int(bound['placements'])}")
+    if not counts:
+        return ""
+    low, high = min(counts), max(counts)
+    runs = f"{low}" if low == high else f"{low} to {high}"
+    parts = [
+        f"Run on {runs} placements per layout drawn at random among those whose exact None "
+        "and Human rows fit both tables' (any labels; the text's hints on closeness not "
+        "imposed; `scripts/bound_teams.py`; Distance on more placements than the ATE teams, "
+        "whose models must be solved):"
+    ]
+    if ruled:
+        verb = "stays" if len(ruled) == 1 else "stay"
+        parts.append(
+            f"{len(ruled)} of these cells {verb} outside 2 SE on every placement, so the rules, "
+            "not the reconstruction, make them depart (our range over the placements against "
+            f"the dissertation's): {'; '.join(ruled)}."
+        )
+    if open_:
+        parts.append(
+            f"{'The other' if ruled else 'All'} {len(open_)} come within 2 SE on some "
+            f"placements: {'; '.join(open_)}. A different layout may explain those found on "
+            "many; at 20 episodes a cell 3 SE off in truth still lands within 2 SE about one "
+            "time in six, so a few placements in 40 are no evidence."
+        )
+    return " ".join(parts)
 
 
 def unexplained() -> str:

@@ -16,6 +16,9 @@ from atepomdp.report.data import DISSERTATION_TABLES, dissertation_table, load_d
 from atepomdp.report.departures import (
     DEPARTURES,
     LAYOUT_CONFIDENCE,
+    Departure,
+    load_placement_bounds,
+    placement_bounds,
     timing_finding,
     unexplained,
 )
@@ -26,10 +29,11 @@ from atepomdp.report.fidelity import (
     finding_cases,
     shares,
     verdicts,
+    verdicts_with_theirs_in,
     z_text,
 )
 from atepomdp.report.findings import verdict
-from atepomdp.report.summaries import episode_means
+from atepomdp.report.summaries import episode_means, summarise_results
 from atepomdp.report.tables import results_table, side_by_side_markdown
 from atepomdp.simulation import teams
 
@@ -92,7 +96,7 @@ def report_markdown(inputs: ReportInputs) -> str:
     compared = inputs.fidelity if inputs.fidelity is not None else inputs.results
     compared_found = found if compared is inputs.results else finding_cases(compared, tables)
     out += ["## Fidelity: this reproduction against the dissertation's tables", ""]
-    out += _fidelity_section(inputs, verdicts(compared_found))
+    out += _fidelity_section(inputs, compared_found, compared)
     out += ["", "## The timing of a certain robot: D's totals and the last-task race", ""]
     out += _timing_section(inputs.timing, tables)
     out += ["", "## Findings of §4.3", ""]
@@ -241,13 +245,16 @@ def _findings_section(found: list[FindingCases]) -> list[str]:
     return [*lines, "", *details]
 
 
-def _fidelity_section(inputs: ReportInputs, judged: list[tuple[str, str, str]]) -> list[str]:
-    """Every cell's z, the shares within 2 SE, the heat map, the verdicts (`fidelity.
-    verdicts` of the compared episodes) and the remaining departures with what the
-    evidence shows."""
+def _fidelity_section(
+    inputs: ReportInputs, found: list[FindingCases], compared: pd.DataFrame
+) -> list[str]:
+    """Every cell's z, the shares within 2 SE, the heat map, the verdicts (of the findings
+    ``found`` on the ``compared`` episodes), why those that differ differ, and the
+    remaining departures with what the evidence shows."""
     cells = inputs.cells
     if cells is None or cells.empty:
         return ["No cell of the dissertation's tables was run."]
+    judged = verdicts(found)
     n = inputs.fidelity_episodes
     overall = shares(cells).iloc[0]
     plain = cells[cells["team"].isin(["none", "human"])]
@@ -293,16 +300,18 @@ def _fidelity_section(inputs: ReportInputs, judged: list[tuple[str, str, str]]) 
     ]
     for layout in dict.fromkeys(cells["layout"]):
         lines.append(f"- {layout}: {LAYOUT_CONFIDENCE.get(layout, 'a layout of its own.')}")
-    lines += ["", "### Remaining departures", ""]
     outside = cells[cells["z"].abs() > WITHIN]
+    groups = _departure_groups(outside)
+    lines += ["", *_differing_verdicts(found, compared, cells, outside, groups)]
+    lines += ["", "### Remaining departures", ""]
     covered = pd.Series(False, index=outside.index)
-    for departure in DEPARTURES:
-        mine = outside[departure.covers(outside) & ~covered]
+    bounds = load_placement_bounds()
+    for departure, mine in groups:
         covered |= departure.covers(outside)
-        if mine.empty:
-            continue
         lines += [f"**{departure.title}** ({len(mine)} cells: {_cell_list(mine)}).", ""]
         lines += [departure.evidence, ""]
+        if bound := placement_bounds(mine, bounds):
+            lines += [bound, ""]
     rest = outside[~covered]
     if not rest.empty:
         lines += [f"**Other cells** ({len(rest)}: {_cell_list(rest)}).", "", unexplained(), ""]
@@ -322,6 +331,62 @@ def _fidelity_section(inputs: ReportInputs, judged: list[tuple[str, str, str]]) 
             f" | {row.theirs:.2f} ± {row.theirs_sd:.2f} | {mark}{z_text(row.z)}{mark} |"
         )
     return lines
+
+
+def _departure_groups(outside: pd.DataFrame) -> list[tuple[Departure, pd.DataFrame]]:
+    """The departures that have cells outside 2 SE, each with its cells (a cell belongs to
+    the first group that covers it)."""
+    groups = []
+    covered = pd.Series(False, index=outside.index)
+    for departure in DEPARTURES:
+        mine = outside[departure.covers(outside) & ~covered]
+        covered |= departure.covers(outside)
+        if not mine.empty:
+            groups.append((departure, mine))
+    return groups
+
+
+def _differing_verdicts(
+    found: list[FindingCases],
+    compared: pd.DataFrame,
+    cells: pd.DataFrame,
+    outside: pd.DataFrame,
+    groups: list[tuple[Departure, pd.DataFrame]],
+) -> list[str]:
+    """Each finding whose verdict differs, tested again with the dissertation's means in
+    our departing cells (one group at a time, then all), then in every compared cell."""
+    differing = [(f, verdict(a), verdict(b)) for f, a, b in found if verdict(a) != verdict(b)]
+    lines = ["### Why verdicts differ", ""]
+    if not differing:
+        return [*lines, "Every verdict is the dissertation's.", ""]
+    summary = summarise_results(compared)
+    chosen = [f for f, _, _ in differing]
+    by_group = [
+        (departure.title, verdicts_with_theirs_in(summary, mine, chosen))
+        for departure, mine in groups
+    ]
+    departing = verdicts_with_theirs_in(summary, outside, chosen)
+    every = verdicts_with_theirs_in(summary, cells, chosen)
+    lines += [
+        "Each finding whose verdict differs is tested again on our numbers with the "
+        "dissertation's means put in our cells: in the cells outside 2 SE of one group of "
+        "the departures below, in all of them, and in every cell the tables compare. A "
+        "verdict that then becomes the dissertation's differs because of those cells; one "
+        "that needs every cell differs by cells within 2 SE as well (sampling, at 20 "
+        "episodes); one that still differs rests on numbers that are not cells (such as "
+        "the robot's tasks).",
+        "",
+        "| finding | ours | one group of departing cells enough | all departing cells | "
+        "every cell | dissertation's |",
+        "|---|---|---|---|---|---|",
+    ]
+    for i, (finding, ours, theirs) in enumerate(differing):
+        enough = [title for title, found_with in by_group if found_with[i] == theirs]
+        lines.append(
+            f"| {finding.claim} | {ours} | {'; '.join(enough) or '—'} | {departing[i]} | "
+            f"{every[i]} | {theirs} |"
+        )
+    return [*lines, ""]
 
 
 def _cell_list(cells: pd.DataFrame) -> str:

@@ -15,6 +15,7 @@ time. A cell whose two σ are both 0 has z = 0 when the means agree and ±∞ ot
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
@@ -194,6 +195,29 @@ def finding_cases(results: pd.DataFrame, tables: pd.DataFrame) -> list[FindingCa
     ]
     theirs = theirs[keep]
     return [(finding, finding.test(ours), finding.test(theirs)) for finding in FINDINGS]
+
+
+#: the `summarise_results` column that holds each cell metric
+SUMMARY_COLUMNS = {"total_time": "total", "collisions": "collisions", "thinking": "robot_thinking"}
+
+
+def verdicts_with_theirs_in(
+    summary: pd.DataFrame, cells: pd.DataFrame, findings: Sequence[Finding] = FINDINGS
+) -> list[str]:
+    """Each finding's verdict on our numbers (``summary``, of `summarise_results`) with the
+    given cells (rows of `fidelity_cells`) set to the dissertation's means: whether a
+    verdict that differs differs because of those cells."""
+    keys = zip(summary["layout"], summary["order"], summary["team"], summary["belief"], strict=True)
+    row_of = {key: i for i, key in enumerate(keys)}
+    columns = {
+        name: summary[name].to_numpy(dtype=float, copy=True) for name in SUMMARY_COLUMNS.values()
+    }
+    for cell in cells.itertuples(index=False):
+        at = row_of.get((cell.layout, cell.order, cell.team, cell.belief))
+        if at is not None:
+            columns[SUMMARY_COLUMNS[cell.metric]][at] = cell.theirs
+    ours = summary.assign(**columns)
+    return [verdict(finding.test(ours)) for finding in findings]
 
 
 def verdicts(found: list[FindingCases]) -> list[tuple[str, str, str]]:

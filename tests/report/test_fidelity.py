@@ -11,7 +11,9 @@ import pytest
 
 from atepomdp import layouts
 from atepomdp.report.data import load_dissertation_tables
-from atepomdp.report.fidelity import fidelity_cells, shares, z_score
+from atepomdp.report.fidelity import fidelity_cells, shares, verdicts_with_theirs_in, z_score
+from atepomdp.report.findings import FINDINGS, verdict
+from atepomdp.report.summaries import summarise_dissertation
 from atepomdp.simulation import teams
 from atepomdp.simulation.world import ORDERS
 
@@ -99,3 +101,34 @@ def test_shares_count_cells_within_two_se() -> None:
     by_layout = shares(cells, "layout")
     assert by_layout.loc["a", "within"] == 1 and by_layout.loc["a", "cells"] == 2
     assert shares(cells, "team").loc["Random", "within"] == 1
+
+
+def test_putting_their_means_in_a_cell_restores_their_verdict() -> None:
+    """The dissertation's own summary, with Distance's total on 7x7 (random order) made
+    faster than Human's, breaks "no robot team reaches Human"; the same cell set back to
+    the dissertation's mean gives every verdict on the dissertation's numbers again."""
+    tables = load_dissertation_tables()
+    theirs = summarise_dissertation(tables)
+    expected = [verdict(f.test(theirs)) for f in FINDINGS]
+    where = (
+        (theirs["layout"] == "7x7") & (theirs["order"] == "random") & (theirs["team"] == "distance")
+    )
+    broken = theirs.copy()
+    broken.loc[where, "total"] = 5.0
+    no_cells = pd.DataFrame(columns=["layout", "order", "team", "belief", "metric", "theirs"])
+    broken_verdicts = verdicts_with_theirs_in(broken, no_cells)
+    assert broken_verdicts[0] != expected[0]  # "None of the robot teams reaches Human"
+    cell = pd.DataFrame(
+        [
+            dict(
+                layout="7x7",
+                order="random",
+                team="distance",
+                belief="",
+                metric="total_time",
+                theirs=float(theirs.loc[where, "total"].iloc[0]),
+            )
+        ]
+    )
+    assert verdicts_with_theirs_in(broken, cell) == expected
+    assert verdicts_with_theirs_in(broken, cell, FINDINGS[:1]) == expected[:1]
