@@ -133,13 +133,33 @@ def robot_cells(
     return cells[cells["team"].isin(team_names) & cells["metric"].isin(METRICS)]
 
 
-def bounds(per_placement: pd.DataFrame) -> pd.DataFrame:
-    """Per cell: the dissertation's value, the shipped layout's, our range over the
-    placements (with a placement at each end, so that a reader can rerun it), the z
-    nearest to 0, and how many placements bring it within 2 SE; and per team and table
-    how many bring all of that team's cells within 2 SE."""
-    drawn = per_placement[~per_placement["shipped"]]
-    shipped = per_placement[per_placement["shipped"]].set_index(KEY)["ours"]
+def shipped_cells(
+    per_placement: pd.DataFrame, args: argparse.Namespace, tables: pd.DataFrame
+) -> pd.Series:
+    """Our cells on each layout as shipped now, by `KEY`: from the runs when the shipped
+    placement is among them (drawn, or run as the shipped one), else simulated now (a
+    layout changed since its run)."""
+    frames = []
+    for name in dict.fromkeys(per_placement["layout"]):
+        text = Placement.of(layouts.load(name)).text()
+        mine = per_placement[
+            (per_placement["layout"] == name) & (per_placement["placement"] == text)
+        ]
+        if mine.empty or not mine["team"].isin(ATE_TEAMS).any():
+            placement = Placement.of(layouts.load(name))
+            mine = robot_cells(
+                placement, name, ("distance", *ATE_TEAMS), args.episodes, args.seed, tables
+            )
+        frames.append(mine.drop_duplicates(KEY))
+    return pd.concat(frames).set_index(KEY)["ours"]
+
+
+def bounds(per_placement: pd.DataFrame, shipped: pd.Series) -> pd.DataFrame:
+    """Per cell: the dissertation's value, the shipped layout's (``shipped``, by `KEY`),
+    our range over the drawn placements (with a placement at each end, so that a reader
+    can rerun it), the z nearest to 0, and how many placements bring it within 2 SE; and
+    per team and table how many bring all of that team's cells within 2 SE."""
+    drawn = per_placement[per_placement["drawn"]]
     inside = drawn.assign(inside=drawn["z"].abs() <= WITHIN)
     whole = inside.groupby(["layout", "order", "team", "belief", "placement"])["inside"].all()
     rows = []
@@ -213,7 +233,7 @@ def run(args: argparse.Namespace) -> None:
         for i, placement in enumerate([shipped, *placements]):
             chosen = ("distance", *ATE_TEAMS) if i <= args.ate_placements else ("distance",)
             cells = robot_cells(placement, name, chosen, args.episodes, args.seed, tables)
-            frames.append(cells.assign(placement=placement.text(), shipped=i == 0))
+            frames.append(cells.assign(placement=placement.text(), drawn=i > 0))
             if i % 20 == 0:
                 print(
                     f"{name}: {i} of {len(placements)} placements "
@@ -238,7 +258,7 @@ def load_runs(out: Path) -> tuple[pd.DataFrame, dict[str, tuple[int, int]]]:
         ],
         ignore_index=True,
     )
-    per_placement["shipped"] = per_placement["shipped"].astype(str) == "True"
+    per_placement["drawn"] = per_placement["drawn"].astype(str) == "True"
     draws = pd.concat([pd.read_csv(f / "draws.csv") for f in folders])
     drawn = {r.layout: (int(r.found), int(r.drawn)) for r in draws.itertuples(index=False)}
     return per_placement, drawn
@@ -267,7 +287,7 @@ def main() -> None:
     if not args.summarise:
         run(args)
     per_placement, drawn = load_runs(args.out)
-    summary = bounds(per_placement)
+    summary = bounds(per_placement, shipped_cells(per_placement, args, load_dissertation_tables()))
     write_text(args.out / "bounds.csv", summary.to_csv(index=False))
     write_text(args.out / "bounds.md", markdown(summary, drawn, args))
     if args.ship:

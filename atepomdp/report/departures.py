@@ -86,7 +86,8 @@ DEPARTURES: tuple[Departure, ...] = (
         "total is its thinking + acting. No timing rule consistent with the text gives "
         "that step together with the 40 even splits (next section); off Sample the same "
         "extra time shows as totals 1 to 4 steps above ours, with the person doing more of "
-        "the work than ours does (its acting 12.0 against our 8.7 on 5x5A).",
+        "the work than ours does in random order (on 5x5C, 6x6 and 7x7 about 2 steps more "
+        "acting under b_partial).",
     ),
     Departure(
         "b-full",
@@ -120,16 +121,20 @@ DEPARTURES: tuple[Departure, ...] = (
 LAYOUT_CONFIDENCE: dict[str, str] = {
     "sample": "known exactly (objects in the corners, H in the centre).",
     "5x5a": "fits the None/Human rows (one of 28,236 unlabelled placements that do) and "
-    "keeps the prose; the fit prefers it to the first reconstruction in every seed (χ² "
-    "685 against 776 over 102 cells). Moderate: the search saw about a hundred fitting "
-    "placements.",
+    "keeps the prose; of the placements scored with every team (a local search's and 40 "
+    "drawn at random, docs/layouts.md) it is the most likely in both seeds (χ² 358 and 370 "
+    "over 102 cells, against 681 to 776 for the earlier choices). Moderate: about 150 of "
+    "the thousands of fitting placements were run with the robot teams.",
     "5x5b": "the None/Human rows nearly determine its distances (144 placements fit); "
-    "not refitted.",
+    "the random placements that score better put A, not C, next to H, against the prose "
+    "(C next to H, a first move of its own for each object).",
     "5x5c": "fits the None/Human rows (one of 13,108) and keeps the prose; χ² 502 "
     "against 890 for the first reconstruction in every seed. Moderate; the labels of A "
     "and C are not determined (swapped, they tie).",
-    "6x6": "the first reconstruction, still the best the fit scored (χ² 846 against 904 "
-    "and more). Low: the None/Human rows admit many classes.",
+    "6x6": "the first reconstruction. A drawn placement scores better in both seeds (χ² "
+    "701 and 726 against 888) but has the same exact None mean (30.2, near the edge of "
+    "both tables' 2 SE), and this reproduction's episodes put its arranged None total "
+    "outside 2 SE. Low: the None/Human rows admit many classes.",
     "7x7": "the first reconstruction; the fit's best alternative ties with it within "
     "the seeds' spread (1027–1081 against 1033–1084). Low.",
 }

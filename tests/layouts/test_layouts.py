@@ -14,7 +14,7 @@ from atepomdp.layouts import Layout, load, parse
 # The reconstructed layouts (docs/layouts.md), written out independently of the files.
 GRIDS = {
     "sample": ["A...B", ".....", "..H..", ".....", "C...D"],
-    "5x5a": ["A....", "D.B..", ".....", ".....", "..CH."],
+    "5x5a": ["....B", "....D", ".H...", "...A.", "..C.."],
     "5x5b": ["..A..", "D....", "..H.B", "..C..", "....."],
     "5x5c": ["H.B..", ".....", ".....", "....C", "..A.D"],
     "6x6": ["A....B", "......", ".C.E..", "...D..", "..H...", "......"],
