@@ -153,10 +153,11 @@ def placement_bounds(cells: pd.DataFrame, bounds: pd.DataFrame) -> str:
     the departing ``cells`` that were run so: those no placement brings within 2 SE (the
     rules depart, not the reconstruction) and those some placements do; "" if none."""
     keyed = bounds.set_index(["layout", "order", "team", "belief", "metric"])
-    ruled, open_, counts = [], [], []
+    ruled, open_, counts, known = [], [], [], 0
     for row in cells.itertuples(index=False):
         key = (row.layout, row.order, row.team, row.belief, row.metric)
         if key not in keyed.index:
+            known += row.layout == "sample"
             continue
         bound = keyed.loc[key]
         label = f"{row.table} {cell_label(row.team, row.belief, row.metric)}"
@@ -189,6 +190,9 @@ def placement_bounds(cells: pd.DataFrame, bounds: pd.DataFrame) -> str:
             "many; at 20 episodes a cell 3 SE off in truth still lands within 2 SE about one "
             "time in six, so a few placements in 40 are no evidence."
         )
+    if known:
+        cell_s = "cell" if known == 1 else "cells"
+        parts.append(f"The {known} Sample {cell_s} here had no draw: that layout is known.")
     return " ".join(parts)
 
 

@@ -182,6 +182,7 @@ def test_the_report_tells_ruled_out_cells_from_open_ones() -> None:
             ("4.6", "5x5a", "arranged", "collisions", 1.3),
             ("4.4", "5x5b", "random", "thinking", 3.3),
             ("4.8", "5x5c", "arranged", "collisions", 1.9),  # not in the bounds: left out
+            ("4.2", "sample", "arranged", "collisions", 0.5),  # Sample: no draw, said so
         ),
         bounds,
     )
@@ -190,5 +191,6 @@ def test_the_report_tells_ruled_out_cells_from_open_ones() -> None:
     assert "The other 1 come within 2 SE on some placements" in text
     assert "4.4 Distance thinking on 7 of 200" in text
     assert "4.8" not in text
+    assert "The 1 Sample cell here had no draw: that layout is known." in text
     assert "Run on 200 placements per layout" in text
     assert placement_bounds(_cells(("4.8", "5x5c", "arranged", "collisions", 1.9)), bounds) == ""
