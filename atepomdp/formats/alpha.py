@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,44 @@ MAX_INDEX = 2**31 - 1
 
 
 def parse_alpha(text: str, source: str = "<string>") -> AlphaVectors:
-    """The value function of a `.alpha` text; `source` names it in errors."""
+    """The value function of a `.alpha` text; `source` names it in errors.
+
+    A well-formed text is read at numpy's speed (`_parse_well_formed`, the same floats);
+    any other goes through the line-by-line reader, which locates what is wrong.
+    """
+    fast = _parse_well_formed(text)
+    if fast is not None:
+        return fast
+    return _parse_located(text, source)
+
+
+def _parse_well_formed(text: str) -> AlphaVectors | None:
+    """The value function of a text laid out as `parse_alpha` wants, or None when it is
+    not (the located reader then says why).
+
+    A solver's `.alpha` holds up to a million values, which float() one at a time reads
+    three times slower than numpy's text reader; both round each decimal to the nearest
+    double, so the values are the same bits (`tests/formats` checks it on solver output).
+    """
+    rows = [line for line in text.splitlines() if line and not line.isspace()]
+    if not rows or len(rows) % 2:
+        return None
+    try:
+        actions = [int(line) for line in rows[0::2]]  # one token a line, as `index` reads it
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # numpy's warnings mark text float() would refuse
+            values = np.loadtxt(rows[1::2], dtype=np.float64, comments=None, ndmin=2)
+    except (ValueError, OverflowError, TypeError, Warning):
+        return None
+    if min(actions) < 0 or max(actions) > MAX_INDEX or not np.isfinite(values).all():
+        return None
+    if values.shape[0] != len(actions):
+        return None
+    return AlphaVectors(np.array(actions, dtype=int), values)
+
+
+def _parse_located(text: str, source: str) -> AlphaVectors:
+    """`parse_alpha` line by line: every problem a `SolverFileError` at its place."""
     lines = text.splitlines()
     actions: list[int] = []
     vectors: list[list[float]] = []

@@ -51,6 +51,27 @@ def test_reads_every_alpha_and_pg_the_solver_writes(solver_outputs: list[Path]) 
         np.testing.assert_array_equal(pg.nodes, np.arange(len(pg.nodes)))
 
 
+def test_values_are_the_bits_float_reads(solver_outputs: list[Path], tmp_path: Path) -> None:
+    """Each value is the double Python's float() makes of its token, bit for bit: on the
+    solver's files and on random doubles printed with 25 decimals and shortest round-trip."""
+    rng = np.random.default_rng(5)
+    doubles = rng.normal(scale=1e3, size=(40, 9)) * 10.0 ** rng.integers(-12, 12, size=(40, 9))
+    printed = tmp_path / "random.alpha"
+    printed.write_text(
+        "".join(
+            f"{i % 4}\n" + " ".join(f"{v:.25f}" if i % 2 else repr(float(v)) for v in row) + "\n\n"
+            for i, row in enumerate(doubles)
+        )
+    )
+    for path in [*solver_outputs, printed]:
+        tokens = _numbers(path)
+        alpha = read_alpha(path)
+        width = 1 + alpha.n_states
+        expected = np.array([float(t) for i, t in enumerate(tokens) if i % width])
+        assert alpha.vectors.tobytes() == expected.tobytes(), path
+    assert read_alpha(printed).vectors.tobytes() != np.zeros((40, 9)).tobytes()
+
+
 def test_write_alpha_gives_the_solvers_text_back(
     solver_outputs: list[Path], tmp_path: Path
 ) -> None:
@@ -77,6 +98,10 @@ def test_dash_and_x_are_impossible(tmp_path: Path) -> None:
         ("x\n1.0\n", 1, 1, "not an integer"),
         ("0\n1.0 abc\n", 2, 5, "not a number"),
         ("\n\n", 1, 1, "no vectors"),
+        ("0\n1.0 1e400\n", 2, 5, "not finite"),
+        ("0\n1.0 nan\n", 2, 5, "not finite"),
+        ("0\n1.0 1_0\n\n1\n1.0 2.0 3.0\n", 5, 1, "3 values, the first had 2"),
+        ("-1\n1.0\n", 1, 1, "out of range"),
     ],
 )
 def test_bad_alpha_files_are_located(
@@ -97,6 +122,10 @@ def test_bad_alpha_files_are_located(
         ("0 1 2 3\n1 0 2\n", 2, "1 successors, the first had 2"),
         ("0 1 two 3\n", 1, "not an integer"),
         ("", 1, "no policy-graph rows"),
+        ("0 1 2 -1\n", 1, "out of range"),
+        ("0 1 2 -\n- 1 2 0\n", 2, "not an integer"),
+        ("0 1 2 3\n1 0 2 2147483648\n", 2, "out of range"),
+        ("0 1 2 1.0\n", 1, "not an integer"),
     ],
 )
 def test_bad_pg_files_are_located(tmp_path: Path, text: str, line: int, message: str) -> None:
