@@ -34,8 +34,11 @@ import numpy as np
 
 from atepomdp.ate.beliefs import runtime_beliefs
 from atepomdp.ate.model import AteModel
-from atepomdp.errors import AteError, SolverError, SolverTimeLimit, SolveStopped
+from atepomdp.errors import AteError, SolverError, SolverFileError, SolverTimeLimit, SolveStopped
+from atepomdp.formats.alpha import parse_alpha
+from atepomdp.formats.pomdp_write import content_digest
 from atepomdp.pomdp.policy import AlphaVectorPolicy
+from atepomdp.solver.binary import binary_identity, find_binary
 from atepomdp.solver.cache import SolutionCache
 from atepomdp.solver.pomdpsolve import PomdpSolve, Solution
 from atepomdp.solver.process import EpochStat
@@ -360,18 +363,33 @@ class Planned:
 
 
 @dataclass(frozen=True)
+class KnownSolution:
+    """Where a planner's solve of one model is kept: the method, the digest of the model's
+    content (`content_digest`), the solver binary's identity and the solution cache entry."""
+
+    method: str
+    digest: str
+    binary: str
+    key: str
+
+
+@dataclass(frozen=True)
 class Planner:
     """Exact incprune while its forecast fits a budget per model, else the grid: the
     experiment's rule.
 
     ``methods`` remembers the method chosen per model (by `AteModel.name`), so a later solve
     of the same model (a simulation worker's) asks for exactly the solve made before and
-    finds it in the cache. Picklable (a dict and two numbers), so the workers carry it.
+    finds it in the cache. ``solutions`` remembers where in the cache each solve went
+    (`locate`), so that a worker's `solve` reads it straight from there instead of
+    deriving the key again (the model's text, its run-time beliefs, their hashes).
+    Picklable (two dicts and two numbers), so the workers carry it.
     """
 
     methods: dict[str, str] = field(default_factory=dict)
     budget: float = EXACT_BUDGET_SECONDS
     binary: str | None = None
+    solutions: dict[str, KnownSolution] = field(default_factory=dict)
 
     @property
     def fingerprint(self) -> str:
@@ -432,8 +450,41 @@ class Planner:
         return solver.solve(model.pomdp, progress=progress, keep_time_limited=keep_time_limited)
 
     def solve(self, model: AteModel) -> AlphaVectorPolicy:
-        """A policy bank's `solve(model) -> policy`."""
-        return self.run(model).policy
+        """A policy bank's `solve(model) -> policy`: read from the cache entry noted in
+        `solutions`, when it is this model's, else solved (or fetched) by `run`."""
+        policy = self._known_policy(model)
+        return policy if policy is not None else self.run(model).policy
+
+    def locate(self, model: AteModel, method: str, solution: Solution) -> KnownSolution | None:
+        """Where the cache keeps ``solution``, this planner's solve of ``model`` by
+        ``method`` (for `solutions`); None when it is not in the cache."""
+        if solution.cache_key is None:
+            return None
+        binary = binary_identity(find_binary(self.binary))
+        return KnownSolution(method, content_digest(model.pomdp), binary, solution.cache_key)
+
+    def _known_policy(self, model: AteModel) -> AlphaVectorPolicy | None:
+        """The policy of the cache entry noted for ``model``; None when none is noted for
+        this method, model content and binary, or the entry is gone or does not read (the
+        caller then takes the way that warns and solves again)."""
+        known = self.solutions.get(model.name)
+        default = "incprune" if self.exact_budget(model) is not None else "grid"
+        if known is None or known.method != self.methods.get(model.name, default):
+            return None
+        if known.digest != content_digest(model.pomdp):
+            return None
+        if known.binary != binary_identity(find_binary(self.binary)):
+            return None
+        entry = SolutionCache().peek(known.key)
+        if entry is None or "alpha" not in entry.files:
+            return None
+        try:
+            alpha = parse_alpha(entry.files["alpha"])
+        except SolverFileError:
+            return None
+        if alpha.n_states != model.pomdp.n_states:
+            return None
+        return AlphaVectorPolicy.from_alpha(alpha, list(model.pomdp.actions))
 
     def attempt(self, model: AteModel) -> tuple[Solution | None, ExactOutcome]:
         """Run exact incprune on one model under the forecast rule: its solution when the

@@ -32,7 +32,13 @@ from atepomdp import _io, layouts
 from atepomdp.ate.beliefs import runtime_beliefs
 from atepomdp.ate.build import build_ate_model, build_full_ate_model
 from atepomdp.ate.model import FULL, AteModel, model_name
-from atepomdp.ate.planning import EXACT_BUDGET_SECONDS, OUTCOME_COLUMNS, ExactOutcome, Planner
+from atepomdp.ate.planning import (
+    EXACT_BUDGET_SECONDS,
+    OUTCOME_COLUMNS,
+    ExactOutcome,
+    KnownSolution,
+    Planner,
+)
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.errors import SolverError
 from atepomdp.experiment.grid import Configuration
@@ -155,9 +161,9 @@ def solve_model(
     check: bool,
     folder: Path,
     model: AteModel | None = None,
-) -> tuple[dict[str, Any], str, list[Path]]:
+) -> tuple[dict[str, Any], str, list[Path], KnownSolution | None]:
     """Solve one model (`Planner.plan`: exact while its forecast fits the budget, else
-    grid); write its files; its table row.
+    grid); write its files; its table row, method, files and where the cache keeps it.
 
     `known` is the outcome remembered from an earlier run of the same model, rule and
     binary: a model the rule sent to the grid is not tried again. `model` is the entry's
@@ -190,12 +196,12 @@ def solve_model(
         **planned.outcome.row(),
         check=difference,
     )
-    return row, method, files
+    return row, method, files, solver.locate(model, method, solution)
 
 
 def _solve_remembering(
     entry: ModelSpec, solver: Planner, memory: dict[str, dict[str, Any]], check: bool, folder: Path
-) -> tuple[dict[str, Any], str, list[Path], str]:
+) -> tuple[dict[str, Any], str, list[Path], str, KnownSolution | None]:
     """`solve_model`, or its remembered outcome when this exact model was solved before.
 
     The memory (MODELS_DIR/methods.json) maps a model's decision key to the method chosen
@@ -209,9 +215,9 @@ def _solve_remembering(
         files = [folder / f"{entry.name}.{suffix}" for suffix in ("POMDP", "alpha", "pg")]
         if all(f.is_file() for f in files[:2]):
             row = dict(known["row"], reused=True)
-            return row, str(known["method"]), [f for f in files if f.is_file()], key
-    row, method, files = solve_model(entry, solver, _outcome(known), check, folder, model)
-    return row, method, files, key
+            return row, str(known["method"]), [f for f in files if f.is_file()], key, None
+    row, method, files, located = solve_model(entry, solver, _outcome(known), check, folder, model)
+    return row, method, files, key, located
 
 
 def _outcome(known: object) -> ExactOutcome | None:
@@ -292,7 +298,7 @@ def prepare_policies(
             memory = dict(json.loads(memory_path.read_text()))
         except (ValueError, TypeError):
             memory = {}
-    results: dict[str, tuple[dict[str, Any], str, list[Path], str]] = {}
+    results: dict[str, tuple[dict[str, Any], str, list[Path], str, KnownSolution | None]] = {}
     work = [
         (entry, solver, memory, check, Path(models_dir) / entry.layout) for entry, check in entries
     ]
@@ -310,12 +316,14 @@ def prepare_policies(
                 results[name] = future.result()
     rows, files, reused_models = [], [], set()
     for entry, _ in entries:
-        row, method, written, key = results[entry.name]
+        row, method, written, key, located = results[entry.name]
         if row.pop("reused", False):
             reused_models.add(entry.name)
         rows.append(row)
         files += written
         solver.methods[entry.name] = method
+        if located is not None:
+            solver.solutions[entry.name] = located
         memory[key] = {"method": method, "row": _jsonable(row)}
     if entries:
         memory_path.parent.mkdir(parents=True, exist_ok=True)

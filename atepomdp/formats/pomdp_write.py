@@ -82,6 +82,12 @@ _REMEMBERED = 16
 _TEXTS: dict[bytes, str] = {}
 
 
+def content_digest(model: TabularPOMDP | SparsePOMDP) -> str:
+    """A hex digest of everything `format_pomdp`'s text is made from: equal digests,
+    equal texts. Hashes the arrays, which costs a fraction of formatting them."""
+    return _content_key(model).hex()
+
+
 def _content_key(model: TabularPOMDP | SparsePOMDP) -> bytes:
     """A digest of everything the text is made from: equal digests, equal texts."""
     digest = hashlib.sha256()

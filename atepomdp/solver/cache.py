@@ -95,6 +95,11 @@ class SolutionCache:
             self.warn_damaged(key, damage)
         return entry
 
+    def peek(self, key: str) -> CacheEntry | None:
+        """The entry for key, or None when there is none or it is damaged, without a
+        warning: for a caller that falls back to a `get` (which warns) when it is None."""
+        return self._read(key)[0]
+
     def warn_damaged(self, key: str, damage: str) -> None:
         """The one warning for an entry that cannot be used: it is solved again."""
         warnings.warn(

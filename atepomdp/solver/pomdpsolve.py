@@ -82,6 +82,7 @@ class Solution:
     files: dict[str, str] = field(default_factory=dict)  # "alpha" / "pg" -> the solver's text
     epoch_alphas: list[AlphaVectors] = field(default_factory=list)  # with save_all
     cached: bool = False
+    cache_key: str | None = None  # its entry in the solution cache (None: solved without one)
 
     @property
     def alpha(self) -> AlphaVectors:
@@ -226,15 +227,18 @@ class PomdpSolve:
             entry = self.cache.get(key)
             if entry is not None:
                 try:
-                    return self._solution(
+                    solution = self._solution(
                         entry.files, entry.meta, names, str(binary), cached=True, display=display
                     )
+                    solution.cache_key = key
+                    return solution
                 except (SolverError, SolverFileError, KeyError, TypeError, ValueError) as exc:
                     self.cache.warn_damaged(key, f"its solution cannot be used: {exc}")
         files, meta = self._run(binary, inputs, display, progress, keep_time_limited)
         solution = self._solution(files, meta, names, str(binary), cached=False, display=display)
         if key is not None and self.cache is not None and not solution.time_limited:
             self.cache.put(key, files, meta)
+            solution.cache_key = key
         return solution
 
     def _check_method(self, binary: Path) -> None:
