@@ -2,7 +2,10 @@
 
 The stages run in a fixed order: every policy the robots need is solved through the
 solver cache first (so parallel simulation workers only read the cache), then the
-main experiment at c = 1, then the robot teams at every other cost of the sweep, then
+main experiment at c = 1 and the robot teams at every other cost of the sweep (run
+together: the worker of a policy bank runs its configurations at every cost, loading the
+bank once and simulating the collision-free episodes once; progress and times are still
+reported per stage, the sweep's after the main experiment's), then
 Appendix B's 8 intentions on the Two-Starts layout and the simulation's location-
 observation study (`atepomdp.simulation.studies.location_study`, one layout per worker,
 its frame stored beside the episodes so a warm run reads it back). The fidelity
@@ -32,7 +35,14 @@ from atepomdp.behaviours import learn_behaviours
 from atepomdp.errors import ExperimentError, ResumeWarning, SolverFileError
 from atepomdp.experiment.appendix_b import AppendixB, appendix_b
 from atepomdp.experiment.grid import Configuration, experiment_grid
-from atepomdp.experiment.runner import Simulator, result_path, run_configurations, store_folder
+from atepomdp.experiment.runner import (
+    Simulator,
+    gather,
+    result_path,
+    run_configurations,
+    run_missing,
+    store_folder,
+)
 from atepomdp.experiment.simulate import Simulation
 from atepomdp.experiment.solving import ModelSpec, SolvedModels, prepare_policies
 from atepomdp.experiment.solving import build as build_model
@@ -176,24 +186,23 @@ def run_reproduction(
     if simulate is None:
         simulate = Simulation(solved.solver)
 
-    def stage(name: str, configs: list[Configuration]) -> pd.DataFrame:
-        """Run one stage's configurations with its progress callback; time it."""
-        began = time.perf_counter()
-        on_done = progress(name, len(configs)) if progress is not None else None
-        frame = run_configurations(
-            configs,
-            episodes=plan.episodes,
-            seed=plan.seed,
-            store=store,
-            jobs=jobs,
-            simulate=simulate,
-            on_done=on_done,
-        )
-        seconds[name] = time.perf_counter() - began
-        return frame
-
-    results = stage("experiments", base)
-    sweep_results = stage("cost sweep", sweep)
+    # one run of both stages: the worker task of a policy bank runs its configurations at
+    # the base cost and at every cost of the sweep, so it loads the bank's policies once and
+    # the sweep takes the base cost's collision-free episodes as they are
+    began = time.perf_counter()
+    staged = _Stages([("experiments", base), ("cost sweep", sweep)], progress, began)
+    run_missing(
+        [*base, *sweep],
+        episodes=plan.episodes,
+        seed=plan.seed,
+        store=store,
+        jobs=jobs,
+        simulate=simulate,
+        on_done=staged.done,
+    )
+    seconds.update(staged.seconds(time.perf_counter()))
+    results = gather(base, store)
+    sweep_results = gather(sweep, store)
     files = [*solved.files, *(result_path(store, c) for c in (*base, *sweep))]
     if (models / "methods.json").is_file():
         files.append(models / "methods.json")
@@ -256,6 +265,70 @@ def run_reproduction(
         timing=timing,
         files=files,
     )
+
+
+class _Stages:
+    """Progress and times of stages whose configurations run together: each stage's
+    progress starts once the stage before it is done (a finished configuration of a later
+    stage waits until then), and a stage's time runs until its last configuration."""
+
+    def __init__(
+        self,
+        stages: Sequence[tuple[str, Sequence[Configuration]]],
+        progress: Progress | None,
+        began: float,
+    ) -> None:
+        self.stages = [(name, list(configs)) for name, configs in stages]
+        self.progress = progress
+        self.stage_of = {
+            c: i for i, (_, configs) in reversed(list(enumerate(stages))) for c in configs
+        }
+        self.left = [len(configs) for _, configs in self.stages]
+        self.finished: list[list[tuple[Configuration, bool]]] = [[] for _ in self.stages]
+        self.ended: list[float] = []  # when each stage's last configuration was done
+        self.began = began
+        self.current = -1
+        self.callback: Callable[[Configuration, bool], None] | None = None
+        self._advance()
+
+    def _advance(self) -> None:
+        """Start the next stages' progress while the current one has nothing left."""
+        while self.current < len(self.stages) - 1 and (
+            self.current < 0 or self.left[self.current] == 0
+        ):
+            if self.current >= 0:
+                self.ended.append(time.perf_counter())
+            self.current += 1
+            name, configs = self.stages[self.current]
+            self.callback = self.progress(name, len(configs)) if self.progress else None
+            for config, cached in self.finished[self.current]:
+                self._count(config, cached)
+
+    def _count(self, config: Configuration, cached: bool) -> None:
+        """One configuration of the current stage is done."""
+        self.left[self.current] -= 1
+        if self.callback is not None:
+            self.callback(config, cached)
+
+    def done(self, config: Configuration, cached: bool) -> None:
+        """`on_done` of the run: count it now or when its stage starts."""
+        stage = self.stage_of[config]
+        if stage == self.current:
+            self._count(config, cached)
+            self._advance()
+        else:
+            self.finished[stage].append((config, cached))
+
+    def seconds(self, now: float) -> dict[str, float]:
+        """Each stage's time: from the end of the one before to its last configuration."""
+        ends = [*self.ended, now][: len(self.stages)]
+        while len(ends) < len(self.stages):
+            ends.append(now)
+        starts = [self.began, *ends[:-1]]
+        return {
+            name: end - start
+            for (name, _), start, end in zip(self.stages, starts, ends, strict=True)
+        }
 
 
 def model_spec(row: dict[str, Any]) -> ModelSpec:

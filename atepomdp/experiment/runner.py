@@ -247,6 +247,30 @@ def run_configurations(
 
     `on_done(config, cached)` is called in this process as each configuration is ready.
     """
+    run_missing(
+        configs,
+        episodes=episodes,
+        seed=seed,
+        store=store,
+        jobs=jobs,
+        simulate=simulate,
+        on_done=on_done,
+    )
+    return gather(configs, store)
+
+
+def run_missing(
+    configs: Sequence[Configuration],
+    *,
+    episodes: int,
+    seed: int,
+    store: Path,
+    jobs: int = 1,
+    simulate: Simulator,
+    on_done: Callable[[Configuration, bool], None] | None = None,
+) -> None:
+    """`run_configurations` without gathering: run every configuration not yet in the
+    store (those of one policy bank in one worker task, `tasks`)."""
     store = Path(store)
     todo: list[Configuration] = []
     for config in configs:
@@ -271,7 +295,6 @@ def run_configurations(
                 on_done(config, False)
     else:
         _run_parallel(todo, simulate, episodes, seed, store, jobs, on_done)
-    return gather(configs, store)
 
 
 def task_key(config: Configuration) -> tuple[str, ...]:
