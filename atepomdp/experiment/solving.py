@@ -20,7 +20,6 @@ import hashlib
 import itertools
 import json
 from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from atepomdp import _io, layouts
+from atepomdp._lifetime import worker_pool
 from atepomdp.ate.beliefs import runtime_beliefs
 from atepomdp.ate.build import build_ate_model, build_full_ate_model
 from atepomdp.ate.model import FULL, AteModel, model_name
@@ -310,7 +310,7 @@ def prepare_policies(
         for layout in loaded.values():
             learn_behaviours(layout)  # once here: the forked workers inherit them
         order = sorted(work, key=lambda a: _largest_first(a[0], loaded[a[0].layout]))
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        with worker_pool(jobs) as pool:  # stopped at once on an interruption or failure
             futures = {a[0].name: pool.submit(_solve_remembering, *a) for a in order}
             for name, future in futures.items():
                 results[name] = future.result()
