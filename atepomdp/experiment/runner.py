@@ -120,7 +120,9 @@ def run_one(
     text = result_text(simulate, config, episodes, seed)
     path = result_path(store, config)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _io.write_text(path, text)
+    # checked whenever a later run resumes from it (`check_result`, every episode once per
+    # teammate): a lost or cut file is found and simulated again, so no disk syncs
+    _io.write_text(path, text, durable=False)
     return path
 
 
