@@ -405,6 +405,12 @@ def _study_one(layout: str, episodes: int, seed: int) -> pd.DataFrame:
     return location_study([layout], episodes=episodes, seed=seed, configurations=chosen)
 
 
+def _cells(layout: str) -> int:
+    """The cells of a shipped layout (how long its study takes, roughly)."""
+    grid = layouts.load(layout)
+    return grid.n_rows * grid.n_cols
+
+
 def location_path(store: Path, layout: str) -> Path:
     """The file holding one layout's location-study rows."""
     return Path(store) / "location" / f"{layout}.csv"
@@ -462,7 +468,9 @@ def location_frame(
             keep(layout, _study_one(layout, episodes, seed))
     else:
         with worker_pool(jobs) as pool:
-            futures = {n: pool.submit(_study_one, n, episodes, seed) for n in todo}
-            for layout, future in futures.items():
-                keep(layout, future.result())
+            # the largest layouts first, so that no worker is left with a long one at the end
+            heavy_first = sorted(todo, key=lambda n: -_cells(n))
+            futures = {n: pool.submit(_study_one, n, episodes, seed) for n in heavy_first}
+            for layout in todo:
+                keep(layout, futures[layout].result())
     return pd.concat([frames[n] for n in layouts], ignore_index=True)
