@@ -120,7 +120,9 @@ def run_one(
     text = result_text(simulate, config, episodes, seed)
     path = result_path(store, config)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _io.write_text(path, text)
+    # checked whenever a later run resumes from it (`check_result`, every episode once per
+    # teammate): a lost or cut file is found and simulated again, so no disk syncs
+    _io.write_text(path, text, durable=False)
     return path
 
 
@@ -247,6 +249,30 @@ def run_configurations(
 
     `on_done(config, cached)` is called in this process as each configuration is ready.
     """
+    run_missing(
+        configs,
+        episodes=episodes,
+        seed=seed,
+        store=store,
+        jobs=jobs,
+        simulate=simulate,
+        on_done=on_done,
+    )
+    return gather(configs, store)
+
+
+def run_missing(
+    configs: Sequence[Configuration],
+    *,
+    episodes: int,
+    seed: int,
+    store: Path,
+    jobs: int = 1,
+    simulate: Simulator,
+    on_done: Callable[[Configuration, bool], None] | None = None,
+) -> None:
+    """`run_configurations` without gathering: run every configuration not yet in the
+    store (those of one policy bank in one worker task, `tasks`)."""
     store = Path(store)
     todo: list[Configuration] = []
     for config in configs:
@@ -271,7 +297,6 @@ def run_configurations(
                 on_done(config, False)
     else:
         _run_parallel(todo, simulate, episodes, seed, store, jobs, on_done)
-    return gather(configs, store)
 
 
 def task_key(config: Configuration) -> tuple[str, ...]:
