@@ -38,6 +38,14 @@ def processes_under(folder: Path) -> list[str]:
     return found
 
 
+def _terminal_signals() -> None:
+    """In the child, before it runs: Ctrl-C, SIGQUIT and SIGHUP at their defaults, as under
+    a terminal. A suite started in the background (``nohup make test &``) would otherwise
+    pass them on ignored, and Python keeps an ignored SIGINT ignored."""
+    for number in (signal.SIGINT, signal.SIGQUIT, signal.SIGHUP):
+        signal.signal(number, signal.SIG_DFL)
+
+
 def start(args: list[str], root: Path) -> subprocess.Popen[str]:
     """`atepomdp ARGS` in ``root``/work with TMPDIR ``root``/tmp and a private cache."""
     (root / "work").mkdir(exist_ok=True)
@@ -50,6 +58,7 @@ def start(args: list[str], root: Path) -> subprocess.Popen[str]:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_terminal_signals,
     )
 
 
