@@ -42,20 +42,13 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from fit_layouts import Placement, exact_rows, row_z, table_rows
+from fit_layouts import Placement, exact_rows, row_z, simulate_teams, table_rows
 
 from atepomdp import layouts
 from atepomdp._io import write_text
-from atepomdp.ate.bank import bank_for
-from atepomdp.ate.model import AteModel
-from atepomdp.ate.planning import solver_for
-from atepomdp.behaviours import learn_behaviours
 from atepomdp.experiment.grid import Configuration, configuration_seed
-from atepomdp.pomdp.protocols import PolicyBank
 from atepomdp.report.data import load_dissertation_tables
 from atepomdp.report.fidelity import WITHIN, fidelity_cells
-from atepomdp.simulation import simulate, teams
-from atepomdp.simulation.world import ORDERS
 
 OFF_SAMPLE = ("5x5a", "5x5b", "5x5c", "6x6", "7x7")
 #: the robot teams' cells of the fidelity section
@@ -103,33 +96,14 @@ def robot_cells(
 ) -> pd.DataFrame:
     """The fidelity cells of the given robot teams (both orders) on one placement, with
     the episodes' seeds of a reproduction (so the shipped layout's are the report's)."""
-    layout = placement.layout(name)
-    behaviours = learn_behaviours(layout)
-    solve = solver_for("grid")
-    banks: dict[str, PolicyBank[AteModel]] = {}
-
-    def policies(bank: str) -> PolicyBank[AteModel]:
-        """One bank per name for this placement (solves come from the solver cache)."""
-        if bank not in banks:
-            banks[bank] = bank_for(behaviours, bank, solve=solve)
-        return banks[bank]
-
-    frames = []
-    for order in ORDERS:
-        for team, belief in teams.groups(order, [t for t in teams.names() if t in team_names]):
-            frames.append(
-                simulate(
-                    layout,
-                    team=team,
-                    belief=belief or None,
-                    order=order,
-                    episodes=episodes,
-                    seed=configuration_seed(seed, Configuration(name, order, team)),
-                    behaviours=behaviours,
-                    policies=policies,
-                )
-            )
-    cells = fidelity_cells(pd.concat(frames, ignore_index=True), tables)
+    frame = simulate_teams(
+        placement,
+        name,
+        team_names,
+        episodes,
+        lambda order, team: configuration_seed(seed, Configuration(name, order, team)),
+    )
+    cells = fidelity_cells(frame, tables)
     return cells[cells["team"].isin(team_names) & cells["metric"].isin(METRICS)]
 
 

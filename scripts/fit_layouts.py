@@ -326,19 +326,20 @@ def _cells_of(frame: pd.DataFrame, tables: pd.DataFrame, layout: str) -> pd.Data
 Banks = Callable[[str], PolicyBank[AteModel]]
 
 
-def score(
+def simulate_teams(
     placement: Placement,
     name: str,
     team_names: Iterable[str],
     episodes: int,
-    seed: int,
-    tables: pd.DataFrame,
-) -> Score:
-    """Simulate the teams on both orders and sum z² over their cells."""
-    began = time.perf_counter()
+    seed_of: Callable[[str, str], int],
+) -> pd.DataFrame:
+    """The teams' episodes on a placement (as layout ``name``), both orders, the episodes
+    of each order and team seeded by ``seed_of(order, team)``; the ATE models are solved
+    by the grid method (exact at every belief the robots meet, and never slow), through
+    the solver cache."""
     layout = placement.layout(name)
     behaviours = learn_behaviours(layout)
-    solve = solver_for("grid")  # exact at every belief the robots meet, and never slow
+    solve = solver_for("grid")
     banks: dict[str, PolicyBank[AteModel]] = {}
 
     def policies(bank: str) -> PolicyBank[AteModel]:
@@ -358,12 +359,25 @@ def score(
                     belief=belief or None,
                     order=order,
                     episodes=episodes,
-                    seed=seed,
+                    seed=seed_of(order, team),
                     behaviours=behaviours,
                     policies=policies,
                 )
             )
-    frame = pd.concat(frames, ignore_index=True)
+    return pd.concat(frames, ignore_index=True)
+
+
+def score(
+    placement: Placement,
+    name: str,
+    team_names: Iterable[str],
+    episodes: int,
+    seed: int,
+    tables: pd.DataFrame,
+) -> Score:
+    """Simulate the teams on both orders and sum z² over their cells."""
+    began = time.perf_counter()
+    frame = simulate_teams(placement, name, team_names, episodes, lambda order, team: seed)
     frame["belief"] = frame["belief"].fillna("")
     detail = _cells_of(frame, tables, name)
     worst = detail.loc[detail["z"].abs().idxmax()] if len(detail) else None
