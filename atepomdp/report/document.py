@@ -304,15 +304,13 @@ def _fidelity_section(
     groups = _departure_groups(outside)
     lines += ["", *_differing_verdicts(found, compared, cells, outside, groups)]
     lines += ["", "### Remaining departures", ""]
-    covered = pd.Series(False, index=outside.index)
     bounds = load_placement_bounds()
     for departure, mine in groups:
-        covered |= departure.covers(outside)
         lines += [f"**{departure.title}** ({len(mine)} cells: {_cell_list(mine)}).", ""]
         lines += [departure.evidence, ""]
         if bound := placement_bounds(mine, bounds):
             lines += [bound, ""]
-    rest = outside[~covered]
+    rest = outside.drop(index=[i for _, mine in groups for i in mine.index])
     if not rest.empty:
         lines += [f"**Other cells** ({len(rest)}: {_cell_list(rest)}).", "", unexplained(), ""]
     if outside.empty:
