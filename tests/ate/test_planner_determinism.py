@@ -130,11 +130,11 @@ def test_decisions_are_the_same_on_a_slowed_machine(
         assert slow_outcome.predicted == pytest.approx(outcome.predicted, rel=1e-12), name
     # the slowing was real: the solver was held stopped while it ran (for how long depends
     # on the machine's load, as a solve of a few milliseconds can run between two of the
-    # throttle's rounds, so the solves' own times are printed, not compared)
+    # throttle's rounds, so the solves' own times are printed, not compared: their printed
+    # epoch times, in hundredths of a second, can all round to 0 on a fast machine)
     print(f"exact solves: {normal_seconds:.2f} s, slowed {slowed_seconds:.2f} s")
     print(f"solver held stopped for {throttle.held:.2f} s")
     assert throttle.held > 0.05
-    assert normal_seconds > 0
 
 
 def test_a_cached_exact_solution_does_not_change_the_decision(
