@@ -33,7 +33,9 @@ from atepomdp.solver.pomdpsolve import PomdpSolve
 class Throttle:
     """Keeps this process's pomdp-solve children stopped most of the time (SIGSTOP for
     50 ms, SIGCONT for 2 ms, from a thread): a machine several times slower as the solver
-    sees it. ``held`` counts the seconds during which it held at least one of them stopped."""
+    sees it. ``held`` counts the seconds during which it held at least one of them stopped.
+    Run through `self_stopping`, every solver waits for the throttle before it starts, so
+    none of them, however short, slips between two of its rounds."""
 
     def __init__(self) -> None:
         self.held = 0.0
@@ -70,6 +72,15 @@ class Throttle:
             known = self._signal(known, signal.SIGCONT)
             time.sleep(0.002)
         self._signal(known, signal.SIGCONT)
+
+
+def self_stopping(solver: Path, folder: Path) -> Path:
+    """A `pomdp-solve` script that stops itself, then becomes ``solver``: it stays stopped
+    until a `Throttle` finds it and lets it go."""
+    script = folder / "pomdp-solve"
+    script.write_text(f'#!/bin/sh\nkill -STOP $$\nexec "{solver}" "$@"\n')
+    script.chmod(0o755)
+    return script
 
 
 #: a budget that lets several seconds of exact solves run, so that slowing them shows
@@ -116,6 +127,7 @@ def test_decisions_are_the_same_on_a_slowed_machine(
     real_clock = time.perf_counter
     began = real_clock()
     monkeypatch.setenv("ATEPOMDP_CACHE", str(tmp_path / "cache-slow"))
+    monkeypatch.setenv("ATEPOMDP_POMDP_SOLVE", str(self_stopping(solver_binary, tmp_path)))
     with Throttle() as throttle:
         monkeypatch.setattr(time, "perf_counter", lambda: began + 50 * (real_clock() - began))
         slowed, slowed_seconds = decide(Planner(budget=BUDGET))
@@ -128,13 +140,12 @@ def test_decisions_are_the_same_on_a_slowed_machine(
         assert slow_outcome.decision == outcome.decision, name
         assert slow_outcome.epochs == outcome.epochs, name
         assert slow_outcome.predicted == pytest.approx(outcome.predicted, rel=1e-12), name
-    # the slowing was real: the solver was held stopped while it ran (for how long depends
-    # on the machine's load, as a solve of a few milliseconds can run between two of the
-    # throttle's rounds, so the solves' own times are printed, not compared: their printed
-    # epoch times, in hundredths of a second, can all round to 0 on a fast machine)
+    # the slowing was real: every solver waited for the throttle, at least one round each
+    # (the solves' own times are printed, not compared: their printed epoch times, in
+    # hundredths of a second, can all round to 0 on a fast machine)
     print(f"exact solves: {normal_seconds:.2f} s, slowed {slowed_seconds:.2f} s")
     print(f"solver held stopped for {throttle.held:.2f} s")
-    assert throttle.held > 0.05
+    assert throttle.held > 0.05 * len(slowed)
 
 
 def test_a_cached_exact_solution_does_not_change_the_decision(
