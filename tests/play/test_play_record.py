@@ -3,6 +3,7 @@ steps and results, and never a lost episode or a half line when the server is ki
 
 from __future__ import annotations
 
+import http.client
 import json
 import signal
 import threading
@@ -118,12 +119,13 @@ def _play_episode(server: PlayServerProcess) -> None:
 
 
 def _play_on(server: PlayServerProcess) -> None:
-    """Episode after episode until the server is gone."""
+    """Episode after episode until the server is gone (killed between two requests, or in
+    the middle of an answer)."""
     try:
         while True:
             _play_episode(server)
             server.request("/next", {})
-    except OSError:
+    except (OSError, http.client.HTTPException):
         return
 
 
