@@ -3,9 +3,11 @@
 A `Departure` names a group of cells (by team, belief, metric, order and layout) and says
 what the tables, the text and our runs show about it; the fidelity section prints each
 group that still has cells outside 2 SE, with those cells. The timing study has its own
-finding (`timing_finding`), written from the study's numbers; the Distance groups add
-what Distance does over every placement the None and Human rows allow
-(`placement_bounds`, from the runs of scripts/bound_distance.py shipped with the package).
+finding (`timing_finding`), written from the study's numbers. Each group adds what its
+teams do over every placement the None and Human rows allow (`placement_bounds`, from the
+runs of scripts/bound_teams.py shipped with the package), and the Distance groups what
+every other reading of the Distance rule does (`distance_readings`, from the runs of
+scripts/distance_readings.py).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ class Departure:
     title: str
     where: Callable[[pd.DataFrame], pd.Series]
     evidence: str
+    readings: str = ""  # the order whose readings of the Distance rule bear on the group
 
     def covers(self, cells: pd.DataFrame) -> pd.Series:
         """Which of ``cells`` (rows of `fidelity_cells`) belong to the group."""
@@ -63,6 +66,7 @@ DEPARTURES: tuple[Departure, ...] = (
         "top row (horizontal first, through B's cell), and lose the even splits of table "
         "4.2. No one reading gives table 4.2 and the collisions of tables 4.6–4.8, 4.11 and "
         "4.12; we keep the one the text states and table 4.2 confirms.",
+        readings="arranged",
     ),
     Departure(
         "distance-random",
@@ -73,9 +77,11 @@ DEPARTURES: tuple[Departure, ...] = (
         "still thinks (5x5B's C, next to H: the text's 'the robot may perceive the human's "
         "intention to be that object'), so our robot thinks about one step per task and "
         "finishes early. The dissertation's Distance thinks 3.3 to 9.2 steps off Sample. "
-        "The text gives no second threshold and Sample's 4.00 ± 0.00 needs threshold 3; "
+        "The text gives no second threshold and Sample's 4.00 ± 0.00 needs threshold 3 "
+        "(or, with the distance shrinking, 4 or 5); "
         "the geometry of 5x5A, 5x5C, 6x6 and 7x7 is only weakly determined "
         "(docs/layouts.md), so part of this may be the placement of the objects near H.",
+        readings="random",
     ),
     Departure(
         "d-totals",
@@ -193,6 +199,70 @@ def placement_bounds(cells: pd.DataFrame, bounds: pd.DataFrame) -> str:
     if known:
         cell_s = "cell" if known == 1 else "cells"
         parts.append(f"The {known} Sample {cell_s} here had no draw: that layout is known.")
+    return " ".join(parts)
+
+
+def load_distance_readings() -> pd.DataFrame:
+    """Distance's cells under every reading of its rule, one row per reading
+    (atepomdp/data/distance_readings.csv, written by scripts/distance_readings.py)."""
+    text = resources.files("atepomdp.data").joinpath("distance_readings.csv")
+    with resources.as_file(text) as path:
+        return pd.read_csv(path, comment="#", keep_default_na=False)
+
+
+def distance_readings(order: str, readings: pd.DataFrame, cells: pd.DataFrame) -> str:
+    """What the other readings of the Distance rule do in ``order``: how many keep
+    Sample's cells within 2 SE, the most cells off Sample any of them brings within 2 SE,
+    and (arranged order) the most collisions any reading makes, against the
+    dissertation's (its mean off Sample, from ``cells``, the rows of `fidelity_cells`);
+    "" without readings of that order."""
+    part = readings[readings["order"] == order]
+    if part.empty:
+        return ""
+    ours = part[part["ours_rule"].astype(bool)].iloc[0]
+    fit = part[part["sample_within"] == part["sample_cells"]]
+    episodes = int(part["episodes"].iloc[0])
+    parts = [
+        f"Every reading of the rule the text leaves open in {order} order ({len(part)}: the "
+        "distance Manhattan, Euclidean or Chebyshev; every threshold that admits other cells; "
+        "the distance shrinking or not"
+        + (
+            "; the next task of the order or any task of the list as candidates"
+            if order == "arranged"
+            else "; the inferred task leaving the robot's list or not"
+        )
+        + f") was run on the shipped layouts with {episodes} episodes per configuration "
+        f"(`scripts/distance_readings.py`). {len(fit)} keep Sample's {int(ours['sample_cells'])} "
+        "cells within 2 SE"
+    ]
+    if not fit.empty:
+        best = fit.loc[fit["off_within"].idxmax()]
+        parts[0] += (
+            f"; the best of them brings {int(best['off_within'])} of the "
+            f"{int(best['off_cells'])} cells off Sample within 2 SE ({best['reading']}), "
+            f"this reproduction's own reading {int(ours['off_within'])} at these episodes"
+        )
+    widest = part.loc[part["off_within"].idxmax()]
+    if not fit.empty and widest["off_within"] == fit["off_within"].max():
+        parts[0] += ", and no reading brings more."
+    else:
+        parts[0] += (
+            f"; no reading brings more than {int(widest['off_within'])} ({widest['reading']}, "
+            f"Sample {int(widest['sample_within'])} of {int(widest['sample_cells'])})."
+        )
+    if order == "arranged":
+        collisions = _is(
+            cells, team="distance", order=order, layout=OFF_SAMPLE, metric="collisions"
+        )
+        theirs = float(cells.loc[collisions, "theirs"].mean())
+        most = part.loc[part["off_collisions"].idxmax()]
+        kept = f"{fit['off_collisions'].max():.2f}" if not fit.empty else "none"
+        parts.append(
+            f"Off Sample the dissertation's Distance collides {theirs:.2f} times per episode on "
+            f"average; the most any reading gives is {most['off_collisions']:.2f} "
+            f"({most['reading']}, Sample {int(most['sample_within'])} of "
+            f"{int(most['sample_cells'])}), and among those that keep Sample {kept}."
+        )
     return " ".join(parts)
 
 

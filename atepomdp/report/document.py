@@ -17,6 +17,8 @@ from atepomdp.report.departures import (
     DEPARTURES,
     LAYOUT_CONFIDENCE,
     Departure,
+    distance_readings,
+    load_distance_readings,
     load_placement_bounds,
     placement_bounds,
     timing_finding,
@@ -304,10 +306,12 @@ def _fidelity_section(
     groups = _departure_groups(outside)
     lines += ["", *_differing_verdicts(found, compared, cells, outside, groups)]
     lines += ["", "### Remaining departures", ""]
-    bounds = load_placement_bounds()
+    bounds, readings = load_placement_bounds(), load_distance_readings()
     for departure, mine in groups:
         lines += [f"**{departure.title}** ({len(mine)} cells: {_cell_list(mine)}).", ""]
         lines += [departure.evidence, ""]
+        if departure.readings and (read := distance_readings(departure.readings, readings, cells)):
+            lines += [read, ""]
         if bound := placement_bounds(mine, bounds):
             lines += [bound, ""]
     rest = outside.drop(index=[i for _, mine in groups for i in mine.index])

@@ -1,7 +1,8 @@
 """The dissertation's two robots without a model: Random and Distance (§4.1.2).
 
-Both follow the readings of §4.1.2 that reproduce the tables' arithmetic (docs/rules.md
-gives the evidence for each).
+Both follow the readings of §4.1.2 that reproduce the tables' arithmetic (the report's
+fidelity section gives the evidence; scripts/distance_readings.py runs Distance's other
+readings).
 """
 
 from __future__ import annotations
