@@ -7,7 +7,8 @@ of every variant (per perspective, full, with location observations), `inspect`,
 trace) and a whole `reproduce` (tables, figures, models, report). `--compare A B` lists
 the files that differ; wall-clock times are masked first (they change from run to run), in
 text, in CSV and Markdown columns of seconds and in JSON fields of seconds, and the run
-store's folder is named by the code's version, so its name is masked too.
+store's folder is named by the code's version, so its name (and reproduction.json's
+`results_version`) is masked too; a reproduction's lock file is not compared.
 
     .venv/bin/python scripts/snapshot_outputs.py OUT [--episodes 20] [--skip-reproduce] \
         [--decisions BEFORE/reproduce/models/methods.json]
@@ -44,6 +45,10 @@ _TIMED_FIELDS = re.compile(
 )
 # the run store's folder: episodes, seed and a hash of the code that simulated them
 _VERSION = re.compile(r"(episodes\d+-seed\d+)-[0-9a-f]{12}")
+# the same hash as reproduction.json records it
+_VERSION_FIELD = re.compile(r'("results_version": )"[^"]*"')
+# files a run leaves that say nothing of its results (the lock of a reproduction's folder)
+_NOT_OUTPUTS = {".reproduce.lock"}
 
 
 def cli(out: Path, name: str, *args: str) -> None:
@@ -112,7 +117,7 @@ def masked(path: Path, root: Path) -> str:
         ]
         return "\n".join(rows)
     if path.suffix == ".json":
-        text = _TIMED_FIELDS.sub(r"\1<t>", text)
+        text = _VERSION_FIELD.sub(r'\1"<version>"', _TIMED_FIELDS.sub(r"\1<t>", text))
     if path.suffix == ".md":
         text = _mask_table_columns(text)
     return _SECONDS.sub("<t>", text)
@@ -143,7 +148,10 @@ def compare(before: Path, after: Path) -> int:
         {_VERSION.sub(r"\1-<version>", str(p.relative_to(root))): p for p in root.rglob("*")}
         for root in (before, after)
     ]
-    files = [{k: p for k, p in side.items() if p.is_file()} for side in sides]
+    files = [
+        {k: p for k, p in side.items() if p.is_file() and p.name not in _NOT_OUTPUTS}
+        for side in sides
+    ]
     names = set(files[0]) | set(files[1])
     differ = []
     for name in sorted(names):
