@@ -56,23 +56,25 @@ class Simulation:
 
     def __call__(self, config: Configuration, episodes: int, seed: int) -> pd.DataFrame:
         """Simulate `episodes` episodes of one configuration; one row per episode and mate."""
-        run = _run(config, episodes, seed)
-        return simulate(
-            _layout(config.layout),
-            run,
-            policies=lambda name: self.bank(config.layout, name),
-            collision_free=self.collision_free(config.layout, run),
-        )
+        layout, run, options = self._arguments(config, episodes, seed)
+        return simulate(layout, run, **options)
 
     def rows(self, config: Configuration, episodes: int, seed: int) -> list[dict[str, Any]]:
         """The episodes of `__call__` as `episode_rows` gives them (no frame is built)."""
+        layout, run, options = self._arguments(config, episodes, seed)
+        return episode_rows(layout, run, **options)
+
+    def _arguments(
+        self, config: Configuration, episodes: int, seed: int
+    ) -> tuple[Layout, SimulationConfig, dict[str, Any]]:
+        """What `simulate` and `episode_rows` are given for one configuration: the layout,
+        the simulation's configuration, this process's banks and collision-free episodes."""
         run = _run(config, episodes, seed)
-        return episode_rows(
-            _layout(config.layout),
-            run,
+        options = dict(
             policies=lambda name: self.bank(config.layout, name),
             collision_free=self.collision_free(config.layout, run),
         )
+        return _layout(config.layout), run, options
 
     def collision_free(self, layout: str, run: SimulationConfig) -> dict[int, list[dict[str, Any]]]:
         """This process's collision-free episodes of a configuration at any cost (the
