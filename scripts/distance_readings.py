@@ -18,11 +18,22 @@ layout) and the other layouts' cells within 2 SE, or do the ones that fit Sample
 off Sample? The reproduction's own rule is among the readings (marked), and its row
 must repeat the report's cells.
 
-Run:  .venv/bin/python scripts/distance_readings.py [--episodes 20] [--seed 0]
+Then, since the layouts off Sample are only partly determined, the readings that keep
+Sample's cells run on drawn placements too (``--placements N``: the first N that
+scripts/bound_teams.py draws per layout, among those whose exact None and Human rows fit):
+does any reading fit on the placement that suits it best?
+
+Run:  .venv/bin/python scripts/distance_readings.py --episodes 200 [--seed 0]
       [--out distance-readings] [--ship]
-It writes OUT/readings.csv (one row per reading, order and layout group) and
-OUT/readings.md; ``--ship`` also writes the file the report reads
-(atepomdp/data/distance_readings.csv).
+      .venv/bin/python scripts/distance_readings.py --placements 100 --episodes 20 [--ship]
+The first writes OUT/readings.csv (one row per reading), OUT/cells.csv and
+OUT/readings.md; the second (which reads the shipped readings file) OUT/placements.csv
+(every reading, placement and cell), OUT/placed.csv (per reading and layout, the best
+placement and the one that collides most) and OUT/placed_cells.csv (per cell, over every
+reading and placement). ``--ship`` also writes the files the report reads
+(atepomdp/data/distance_readings.csv; distance_readings_placed.csv and
+distance_readings_cells.csv). 200 episodes took about 7 minutes on one core; 100
+placements per layout about 35.
 """
 
 from __future__ import annotations
@@ -34,13 +45,16 @@ from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+from bound_teams import draw_fitting
 
 from atepomdp import layouts
 from atepomdp._io import write_text
-from atepomdp.behaviours import learn_behaviours
+from atepomdp.behaviours import Behaviours, learn_behaviours
 from atepomdp.experiment.grid import Configuration, configuration_seed
 from atepomdp.gridworld import Cell
+from atepomdp.layouts import Layout
 from atepomdp.report.data import load_dissertation_tables
 from atepomdp.report.fidelity import WITHIN, fidelity_cells
 from atepomdp.simulation import teams
@@ -50,7 +64,11 @@ from atepomdp.simulation.robots import DistanceRobot
 from atepomdp.simulation.world import View
 
 LAYOUTS = ("sample", "5x5a", "5x5b", "5x5c", "6x6", "7x7")
-SHIPPED = Path(__file__).resolve().parents[1] / "atepomdp" / "data" / "distance_readings.csv"
+OFF_SAMPLE = LAYOUTS[1:]
+DATA = Path(__file__).resolve().parents[1] / "atepomdp" / "data"
+SHIPPED = DATA / "distance_readings.csv"
+SHIPPED_PLACED = DATA / "distance_readings_placed.csv"
+SHIPPED_CELLS = DATA / "distance_readings_cells.csv"
 
 METRICS: dict[str, Callable[[Cell, Cell], float]] = {
     "manhattan": lambda a, b: abs(a[0] - b[0]) + abs(a[1] - b[1]),
@@ -152,11 +170,18 @@ class ReadingRobot(DistanceRobot):
         return min(near)[2] if near else None
 
 
-def simulate_reading(reading: Reading, name: str, episodes: int, seed: int) -> pd.DataFrame:
-    """Distance's episodes under one reading on a shipped layout, with the reproduction's
-    seeds for Distance in that order."""
-    layout = layouts.load(name)
-    behaviours = learn_behaviours(layout)
+def simulate_reading(
+    reading: Reading,
+    layout: str | Layout,
+    episodes: int,
+    seed: int,
+    behaviours: Behaviours | None = None,
+) -> pd.DataFrame:
+    """Distance's episodes under one reading on a layout (a shipped one's name, or a
+    placement as that layout), with the reproduction's seeds for Distance in that order."""
+    layout = layout if isinstance(layout, Layout) else layouts.load(layout)
+    name = layout.name
+    behaviours = behaviours or learn_behaviours(layout)
     config = SimulationConfig(
         team="distance",
         order=reading.order,
@@ -256,6 +281,84 @@ def markdown(
     return "\n".join(lines)
 
 
+def over_placements(
+    chosen: list[Reading], count: int, episodes: int, seed: int, progress: bool = True
+) -> pd.DataFrame:
+    """The cells of the ``chosen`` readings on the first ``count`` placements of each
+    layout off Sample that `bound_teams.draw_fitting` draws (the same stream, so the
+    same placements as its runs): one row per reading, layout, placement and cell."""
+    tables = load_dissertation_tables()
+    frames = []
+    for name in OFF_SAMPLE:
+        rng = np.random.default_rng([seed, *name.encode()])
+        placements, _ = draw_fitting(name, count, tables, rng)
+        for number, placement in enumerate(placements, 1):
+            layout = placement.layout(name)
+            behaviours = learn_behaviours(layout)
+            for reading in chosen:
+                frame = simulate_reading(reading, layout, episodes, seed, behaviours)
+                cells = fidelity_cells(frame, tables)
+                frames.append(
+                    cells[cells["team"] == "distance"].assign(
+                        reading=reading.text(), placement=placement.text()
+                    )
+                )
+            if progress and number % 10 == 0:
+                print(f"{name}: {number} of {len(placements)} placements", flush=True)
+    return pd.concat(frames, ignore_index=True)
+
+
+def placed_summary(per_placement: pd.DataFrame, episodes: int) -> pd.DataFrame:
+    """Per reading and layout: the drawn placement that brings most of the reading's
+    cells within 2 SE (ties by the smaller sum of z², then the earlier draw), with its
+    count and collisions, and the placement where the reading collides most (so that a
+    reader can rerun either)."""
+    keys = ["reading", "order", "layout", "placement"]
+    scored = per_placement.assign(
+        inside=per_placement["z"].abs() <= WITHIN, z2=per_placement["z"] ** 2
+    )
+    per = scored.groupby(keys, sort=False)[["inside", "z2"]].sum()
+    collided = scored[scored["metric"] == "collisions"].set_index(keys)["ours"]
+    per["collisions"] = collided.reindex(per.index)
+    rows = []
+    for (reading, order, layout), part in per.groupby(keys[:3], sort=False):
+        part = part.reset_index()
+        best = part.sort_values(["inside", "z2"], ascending=[False, True], kind="stable").iloc[0]
+        most = part.loc[part["collisions"].idxmax()]
+        rows.append(
+            dict(
+                order=order,
+                reading=reading,
+                layout=layout,
+                episodes=episodes,
+                placements=len(part),
+                best_placement=best["placement"],
+                best_within=int(best["inside"]),
+                best_collisions=float(best["collisions"]),
+                most_placement=most["placement"],
+                most_collisions=float(most["collisions"]),
+            )
+        )
+    return pd.DataFrame(rows)
+
+
+def placed_cells(per_placement: pd.DataFrame) -> pd.DataFrame:
+    """Per cell off Sample, over every reading run and every placement: how many of those
+    runs bring it within 2 SE, and our range against the dissertation's value."""
+    scored = per_placement.assign(inside=per_placement["z"].abs() <= WITHIN)
+    return (
+        scored.groupby(["order", "table", "layout", "metric"], sort=False)
+        .agg(
+            within=("inside", "sum"),
+            runs=("inside", "size"),
+            low=("ours", "min"),
+            high=("ours", "max"),
+            theirs=("theirs", "first"),
+        )
+        .reset_index()
+    )
+
+
 def main() -> None:
     """Score every reading; write the summary, the cells and the markdown table."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -265,7 +368,18 @@ def main() -> None:
     parser.add_argument(
         "--ship", action="store_true", help=f"also write {SHIPPED.name} for the report"
     )
+    parser.add_argument(
+        "--placements",
+        type=int,
+        default=0,
+        help="instead: run the readings the shipped file says keep Sample's cells on this "
+        "many drawn placements per layout off Sample (--ship: into "
+        f"{SHIPPED_PLACED.name})",
+    )
     args = parser.parse_args()
+    if args.placements:
+        run_placements(args)
+        return
     summary, cells = score(args.episodes, args.seed)
     args.out.mkdir(parents=True, exist_ok=True)
     off = cells[(cells["layout"] != "sample") & (cells["metric"] == "collisions")]
@@ -280,6 +394,40 @@ def main() -> None:
         )
         write_text(SHIPPED, header + summary.to_csv(index=False, float_format="%.6g"))
     print(f"wrote {args.out}/readings.md")
+
+
+def run_placements(args: argparse.Namespace) -> None:
+    """The readings that keep Sample's cells within 2 SE (by the shipped file), on the
+    drawn placements of each layout off Sample."""
+    shipped = pd.read_csv(SHIPPED, comment="#", keep_default_na=False)
+    keeping = set(shipped.loc[shipped["sample_within"] == shipped["sample_cells"], "reading"])
+    chosen = [r for r in readings() if r.text() in keeping]
+    per_placement = over_placements(chosen, args.placements, args.episodes, args.seed)
+    summary = placed_summary(per_placement, args.episodes)
+    args.out.mkdir(parents=True, exist_ok=True)
+    write_text(args.out / "placements.csv", per_placement.to_csv(index=False))
+    write_text(args.out / "placed.csv", summary.to_csv(index=False))
+    cells = placed_cells(per_placement)
+    write_text(args.out / "placed_cells.csv", cells.to_csv(index=False))
+    if args.ship:
+        write_text(
+            SHIPPED_CELLS,
+            "# Distance's cells off Sample over the readings that keep Sample's cells and "
+            f"{args.placements} drawn placements per layout: scripts/distance_readings.py "
+            f"--placements {args.placements} --episodes {args.episodes} --seed {args.seed}\n"
+            + cells.to_csv(index=False, float_format="%.6g"),
+        )
+        header = (
+            "# The readings of the Distance rule that keep Sample's cells, on drawn placements "
+            "of each layout off Sample (per reading and layout, the best placement and the "
+            "one that collides most): scripts/distance_readings.py "
+            f"--placements {args.placements} --episodes {args.episodes} --seed {args.seed}\n"
+        )
+        write_text(SHIPPED_PLACED, header + summary.to_csv(index=False, float_format="%.6g"))
+    totals = summary.groupby(["order", "reading"], sort=False).agg(
+        within=("best_within", "sum"), most_collisions=("most_collisions", "mean")
+    )
+    print(totals.sort_values("within", ascending=False).to_string())
 
 
 if __name__ == "__main__":

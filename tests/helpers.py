@@ -253,7 +253,11 @@ def run_solver(argv: list[str], cwd: Path) -> tuple[subprocess.CompletedProcess[
 
 
 def load_script(name: str) -> ModuleType:
-    """scripts/NAME.py as a module (its functions are tested, its main is not run)."""
+    """scripts/NAME.py as a module (its functions are tested, its main is not run); the
+    scripts import each other by name, as they do when run, so their folder is on the path
+    (last, so that it shadows nothing)."""
+    if str(REPO / "scripts") not in sys.path:
+        sys.path.append(str(REPO / "scripts"))
     path = REPO / "scripts" / f"{name}.py"
     spec = importlib.util.spec_from_file_location(f"scripts_{name}", path)
     assert spec is not None and spec.loader is not None

@@ -146,12 +146,17 @@ LAYOUT_CONFIDENCE: dict[str, str] = {
 }
 
 
+def _shipped(name: str, **options: object) -> pd.DataFrame:
+    """A table of atepomdp/data, written by one of the scripts (its header line says which)."""
+    text = resources.files("atepomdp.data").joinpath(name)
+    with resources.as_file(text) as path:
+        return pd.read_csv(path, comment="#", keep_default_na=False, **options)
+
+
 def load_placement_bounds() -> pd.DataFrame:
     """The robot teams' cells over placements that fit the None and Human rows, per cell
     (atepomdp/data/placement_bounds.csv, written by scripts/bound_teams.py)."""
-    text = resources.files("atepomdp.data").joinpath("placement_bounds.csv")
-    with resources.as_file(text) as path:
-        return pd.read_csv(path, comment="#", dtype={"table": str}, keep_default_na=False)
+    return _shipped("placement_bounds.csv", dtype={"table": str})
 
 
 def placement_bounds(cells: pd.DataFrame, bounds: pd.DataFrame) -> str:
@@ -205,20 +210,42 @@ def placement_bounds(cells: pd.DataFrame, bounds: pd.DataFrame) -> str:
 def load_distance_readings() -> pd.DataFrame:
     """Distance's cells under every reading of its rule, one row per reading
     (atepomdp/data/distance_readings.csv, written by scripts/distance_readings.py)."""
-    text = resources.files("atepomdp.data").joinpath("distance_readings.csv")
-    with resources.as_file(text) as path:
-        return pd.read_csv(path, comment="#", keep_default_na=False)
+    return _shipped("distance_readings.csv")
 
 
-def distance_readings(order: str, readings: pd.DataFrame, cells: pd.DataFrame) -> str:
+def load_distance_readings_cells() -> pd.DataFrame:
+    """Distance's cells off Sample over the readings that keep Sample's cells and the drawn
+    placements, per cell (atepomdp/data/distance_readings_cells.csv, written by
+    scripts/distance_readings.py)."""
+    return _shipped("distance_readings_cells.csv", dtype={"table": str})
+
+
+def load_distance_readings_placed() -> pd.DataFrame:
+    """The readings of the Distance rule that keep Sample's cells, on drawn placements of
+    the layouts off Sample, one row per reading
+    (atepomdp/data/distance_readings_placed.csv, written by scripts/distance_readings.py)."""
+    return _shipped("distance_readings_placed.csv")
+
+
+def distance_readings(
+    order: str,
+    readings: pd.DataFrame,
+    cells: pd.DataFrame,
+    placed: pd.DataFrame | None = None,
+    placed_cells: pd.DataFrame | None = None,
+) -> str:
     """What the other readings of the Distance rule do in ``order``: how many keep
     Sample's cells within 2 SE, the most cells off Sample any of them brings within 2 SE,
     and (arranged order) the most collisions any reading makes, against the
     dissertation's (its mean off Sample, from ``cells``, the rows of `fidelity_cells`);
-    "" without readings of that order."""
+    then the same for the readings that keep Sample with each layout on its best drawn
+    placement (``placed``), and the cells none of them brings within 2 SE on any placement
+    (``placed_cells``); "" without readings of that order."""
     part = readings[readings["order"] == order]
     if part.empty:
         return ""
+    collisions = _is(cells, team="distance", order=order, layout=OFF_SAMPLE, metric="collisions")
+    theirs = float(cells.loc[collisions, "theirs"].mean())
     ours = part[part["ours_rule"].astype(bool)].iloc[0]
     fit = part[part["sample_within"] == part["sample_cells"]]
     episodes = int(part["episodes"].iloc[0])
@@ -251,10 +278,6 @@ def distance_readings(order: str, readings: pd.DataFrame, cells: pd.DataFrame) -
             f"Sample {int(widest['sample_within'])} of {int(widest['sample_cells'])})."
         )
     if order == "arranged":
-        collisions = _is(
-            cells, team="distance", order=order, layout=OFF_SAMPLE, metric="collisions"
-        )
-        theirs = float(cells.loc[collisions, "theirs"].mean())
         most = part.loc[part["off_collisions"].idxmax()]
         kept = f"{fit['off_collisions'].max():.2f}" if not fit.empty else "none"
         parts.append(
@@ -263,7 +286,70 @@ def distance_readings(order: str, readings: pd.DataFrame, cells: pd.DataFrame) -
             f"({most['reading']}, Sample {int(most['sample_within'])} of "
             f"{int(most['sample_cells'])}), and among those that keep Sample {kept}."
         )
+    mine = placed[placed["order"] == order] if placed is not None else pd.DataFrame()
+    if not mine.empty:
+        parts.append(
+            _placed_readings(mine, ours["reading"], int(part["off_cells"].iloc[0]), theirs)
+        )
+    seen = placed_cells[placed_cells["order"] == order] if placed_cells is not None else None
+    if seen is not None and not seen.empty:
+        parts.append(_never_within(seen))
     return " ".join(parts)
+
+
+def _placed_readings(placed: pd.DataFrame, ours: str, cells: int, theirs: float) -> str:
+    """The readings that keep Sample, each layout on the drawn placement that suits each
+    best (``placed``, one order's rows): the most cells within 2 SE of any, ``ours``'s, and
+    in arranged order the most collisions against the dissertation's mean (``theirs``)."""
+    count, episodes = int(placed["placements"].min()), int(placed["episodes"].iloc[0])
+    totals = placed.groupby("reading", sort=False).agg(
+        within=("best_within", "sum"), collisions=("most_collisions", "mean")
+    )
+    best = totals["within"].idxmax()
+    text = (
+        f"Letting each layout off Sample take, for each of the {len(totals)} readings that "
+        f"keep Sample, whichever of {count} placements (`scripts/bound_teams.py`'s first "
+        f"{count} draws among those whose exact None and Human rows fit) brings most of its "
+        f"cells within 2 SE, at {episodes} episodes (so the best of {count} is flattered by "
+        f"chance): the most is {int(totals.loc[best, 'within'])} of {cells} ({best})"
+    )
+    if ours in totals.index:
+        text += f", this reproduction's own reading {int(totals.loc[ours, 'within'])}"
+    text += "."
+    if placed["order"].iloc[0] == "arranged":
+        text += (
+            " The most collisions any of them makes off Sample, each layout on the placement "
+            f"where it collides most, is {totals['collisions'].max():.2f} per episode on "
+            f"average, against the dissertation's {theirs:.2f}."
+        )
+    return text
+
+
+def _never_within(seen: pd.DataFrame) -> str:
+    """The cells (one order's rows of the placed cells) that no reading brings within 2 SE
+    on any placement, and those that hardly any run does (fewer than 1 in 100)."""
+
+    def label(row: pd.Series) -> str:
+        name = f"{row['table']} {cell_label('distance', '', row['metric'])}"
+        return f"{name} {row['low']:.2f}–{row['high']:.2f} against {row['theirs']:.2f}"
+
+    never = [label(r) for _, r in seen.iterrows() if int(r["within"]) == 0]
+    rare = [
+        f"{label(r)} ({int(r['within'])} of {int(r['runs'])} runs)"
+        for _, r in seen.iterrows()
+        if 0 < int(r["within"]) < int(r["runs"]) / 100
+    ]
+    if not never and not rare:
+        return "Every cell comes within 2 SE for some reading on some placement."
+    text = []
+    if never:
+        text.append(
+            "None of these readings brings these cells within 2 SE on any of the placements "
+            f"(our range over them all): {'; '.join(never)}."
+        )
+    if rare:
+        text.append(f"Fewer than 1 run in 100 brings these: {'; '.join(rare)}.")
+    return " ".join(text)
 
 
 def unexplained() -> str:

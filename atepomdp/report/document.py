@@ -19,6 +19,8 @@ from atepomdp.report.departures import (
     Departure,
     distance_readings,
     load_distance_readings,
+    load_distance_readings_cells,
+    load_distance_readings_placed,
     load_placement_bounds,
     placement_bounds,
     timing_finding,
@@ -307,10 +309,13 @@ def _fidelity_section(
     lines += ["", *_differing_verdicts(found, compared, cells, outside, groups)]
     lines += ["", "### Remaining departures", ""]
     bounds, readings = load_placement_bounds(), load_distance_readings()
+    placed, placed_cells = load_distance_readings_placed(), load_distance_readings_cells()
     for departure, mine in groups:
         lines += [f"**{departure.title}** ({len(mine)} cells: {_cell_list(mine)}).", ""]
         lines += [departure.evidence, ""]
-        if departure.readings and (read := distance_readings(departure.readings, readings, cells)):
+        if departure.readings and (
+            read := distance_readings(departure.readings, readings, cells, placed, placed_cells)
+        ):
             lines += [read, ""]
         if bound := placement_bounds(mine, bounds):
             lines += [bound, ""]
