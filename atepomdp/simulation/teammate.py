@@ -101,3 +101,27 @@ class Robot(Teammate):
         if task is not None and task in self.todo:
             self.todo.remove(task)
         return task
+
+
+class IndicatingRobot(Robot):
+    """A robot that infers the person's task and selects its own: it keeps the tasks it
+    selected that did not collide (``own``), and after a warning it picks again, without
+    inference, in the warning step (``repick``), with no indicating action still owed."""
+
+    def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
+        """A fresh list; nothing of its own yet."""
+        super().begin(world, body, rng)
+        self.own: set[str] = set()
+        self.repick = False
+
+    def warned(self, task: str, view: View) -> None:
+        """Pick again (without inference) in the warning step."""
+        self.own.discard(task)
+        self.repick = True
+        self.owed_thinking = 0
+
+    def select(self, task: str | None) -> str | None:
+        """Take ``task`` off its list; it is its own unless a warning says otherwise."""
+        if task is not None:
+            self.own.add(task)
+        return super().select(task)

@@ -45,7 +45,7 @@ from atepomdp.errors import BeliefError, ImpossibleObservation, SimulationError
 from atepomdp.gridworld import Move
 from atepomdp.pomdp.belief import DiscreteUpdater, support
 from atepomdp.pomdp.protocols import Policy, PolicyBank
-from atepomdp.simulation.teammate import Robot
+from atepomdp.simulation.teammate import IndicatingRobot
 from atepomdp.simulation.whereabouts import Stages, Whereabouts
 from atepomdp.simulation.world import Body, View, World
 
@@ -59,7 +59,7 @@ TIMINGS: tuple[str, ...] = (
 DEFAULT_TIMING = "same-step"
 
 
-class BeliefRobot(Robot):
+class BeliefRobot(IndicatingRobot):
     """A robot with a belief over an ATE-POMDP's states, acting on its solved policy.
 
     ``timing`` says when it acts on a belief that makes a task action right, the
@@ -108,8 +108,6 @@ class BeliefRobot(Robot):
         self.policy: Policy | None = None
         self.b: np.ndarray | None = None
         self.inferred: str | None = None  # the person's task it inferred last
-        self.repick = False
-        self.own: set[str] = set()  # tasks it selected that did not collide
         self.seen = 0  # observations since the belief was (re-)initialised
         # (t, task action's task, the person's task it infers, that task's mass, seen)
         self.indications: list[tuple[int, str, str, float, int]] = []
@@ -117,18 +115,6 @@ class BeliefRobot(Robot):
         self.loaded = False  # `next-step-model-step`: the next model is loaded
         self.seen_now = False  # the last task action came after this step's observation
         self.indicated_on: tuple[int, dict[str, float]] | None = None  # (t, belief) of the last
-
-    def warned(self, task: str, view: View) -> None:
-        """Pick again (without inference) in the warning step."""
-        self.own.discard(task)
-        self.repick = True
-        self.owed_thinking = 0
-
-    def select(self, task: str | None) -> str | None:
-        """Take ``task`` off its list; it is its own unless a warning says otherwise."""
-        if task is not None:
-            self.own.add(task)
-        return super().select(task)
 
     def think(self, view: View) -> str | None:
         """One step of Algorithm 5 inside the robot's thinking component."""

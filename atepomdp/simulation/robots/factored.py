@@ -27,7 +27,7 @@ from atepomdp.ate.model import AteModel
 from atepomdp.errors import BeliefError, ImpossibleObservation, SimulationError
 from atepomdp.pomdp.belief import DiscreteUpdater
 from atepomdp.pomdp.protocols import Policy, PolicyBank
-from atepomdp.simulation.teammate import Robot
+from atepomdp.simulation.teammate import IndicatingRobot
 from atepomdp.simulation.world import Body, Sight, View, World
 
 
@@ -45,7 +45,7 @@ class Tracker:
     seen: int = 0
 
 
-class FactoredAteRobot(Robot):
+class FactoredAteRobot(IndicatingRobot):
     """The ATE-POMDP (D) robot of several people (see the module)."""
 
     def __init__(self, name: str, policies: PolicyBank[AteModel], belief: str = "partial") -> None:
@@ -61,22 +61,8 @@ class FactoredAteRobot(Robot):
         """No person tracked yet; every one starts where the robot does."""
         super().begin(world, body, rng)
         self.trackers: dict[str, Tracker] = {}
-        self.own: set[str] = set()
-        self.repick = False
         # (person, t, task indicated, its mass, observations seen)
         self.indications: list[tuple[str, int, str, float, int]] = []
-
-    def warned(self, task: str, view: View) -> None:
-        """Pick again (without inference) in the warning step."""
-        self.own.discard(task)
-        self.repick = True
-        self.owed_thinking = 0
-
-    def select(self, task: str | None) -> str | None:
-        """Take ``task`` off its list; it is its own unless a warning says otherwise."""
-        if task is not None:
-            self.own.add(task)
-        return super().select(task)
 
     def think(self, view: View) -> str | None:
         """Follow every person's moves; pick once each one has been indicated."""
