@@ -21,18 +21,10 @@ from atepomdp.report.departures import (
     load_distance_readings_placed,
 )
 from atepomdp.simulation import simulate
+from atepomdp.simulation.metrics import EPISODE_COLUMNS
 
 script = load_script("distance_readings")
-COLUMNS = [
-    "episode",
-    "teammate",
-    "tasks",
-    "thinking",
-    "acting",
-    "warning",
-    "total_time",
-    "collisions",
-]
+COLUMNS = list(EPISODE_COLUMNS)
 
 
 @pytest.mark.parametrize("order", ["random", "arranged"])
