@@ -5,29 +5,38 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.setup-stamp
+SYSTEM := $(VENV)/.system-stamp
 SOLVER := vendor/pomdp-solve/build/pomdp-solve
 JOBS   ?= 2
 RESULTS ?= results
 
 .PHONY: setup solver test lint bench reproduce fidelity clean
 
-setup: $(STAMP) solver
+# The pip install and the two solver builds are independent once the system packages are
+# in: they run side by side, JOBS at a time.
+setup:
+	@$(MAKE) --no-print-directory -j$(JOBS) $(STAMP) solver
 
-$(STAMP): pyproject.toml scripts/install_system_packages.sh
+$(SYSTEM): scripts/install_system_packages.sh
 	bash scripts/install_system_packages.sh
+	@mkdir -p $(VENV)
+	touch $(SYSTEM)
+
+# the venv's own pip installs the project as it is: upgrading pip first only costs a download
+$(STAMP): pyproject.toml | $(SYSTEM)
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-solver: $(STAMP)
+solver: | $(SYSTEM)
 	$(MAKE) -C vendor/pomdp-solve all sanitize
 
 test: setup
 	$(MAKE) -C vendor/pomdp-solve check
 	$(PY) -m pytest -q
 
-lint: setup
+# the linters need the Python tools only, not the solver builds
+lint: $(STAMP)
 	$(VENV)/bin/ruff check atepomdp tests scripts
 	$(VENV)/bin/ruff format --check atepomdp tests scripts
 	$(VENV)/bin/mypy
