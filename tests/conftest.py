@@ -76,23 +76,30 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
         items[:] = kept
 
 
+def _how_many(left_out: int | None) -> str:
+    """`` (N tests)`` for a count of left-out tests; nothing when this process did not
+    collect them (under pytest -n the workers collect, and the count stays theirs)."""
+    if left_out is None:
+        return ""
+    return f" ({left_out} test{'' if left_out == 1 else 's'})"
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus: int, config: pytest.Config) -> None:
     """One line on the reference suite: where it ran from, or why it did not run; one on
     the browser tests when they could not run."""
     missing = browser_missing()
     if missing is not None:
-        left = config.stash.get(_NO_BROWSER, 0)
+        left = config.stash.get(_NO_BROWSER, None)
         terminalreporter.write_line(
-            f"browser tests skipped ({left} test{'' if left == 1 else 's'}): no {missing}; "
+            f"browser tests skipped{_how_many(left)}: no {missing}; "
             "apt-get install chromium chromium-driver (and pip install selenium) to run them"
         )
     if REFERENCE is not None:
         terminalreporter.write_line(f"reference suite: on, comparing with {REFERENCE}")
         return
-    left_out = config.stash.get(_LEFT_OUT, 0)
-    tests = "1 test" if left_out == 1 else f"{left_out} tests"
+    left_out = config.stash.get(_LEFT_OUT, None)
     terminalreporter.write_line(
-        f"reference suite skipped ({tests}): no reference folder at "
+        f"reference suite skipped{_how_many(left_out)}: no reference folder at "
         f"{REFERENCE_BESIDE}; set {REFERENCE_ENV}=DIR (the original pomdp-solve's problems "
         "and outputs) to run it"
     )
