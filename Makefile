@@ -31,9 +31,13 @@ $(STAMP): pyproject.toml | $(SYSTEM)
 solver: | $(SYSTEM)
 	$(MAKE) -C vendor/pomdp-solve all sanitize
 
+# The C checks run JOBS at a time; then the tests, JOBS at a time, but for those marked
+# `serial` (they time a solver, send signals or count processes and cores), which run
+# after them, one at a time, with the machine to themselves.
 test: setup
-	$(MAKE) -C vendor/pomdp-solve check
-	$(PY) -m pytest -q
+	$(MAKE) -C vendor/pomdp-solve -j$(JOBS) check
+	$(PY) -m pytest -q -n $(JOBS) -m 'not serial'
+	$(PY) -m pytest -q -m serial
 
 # the linters need the Python tools only, not the solver builds
 lint: $(STAMP)

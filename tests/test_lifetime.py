@@ -17,6 +17,9 @@ import pytest
 
 from atepomdp import _lifetime
 
+# it kills processes and times how soon their workers go: alone on the machine
+pytestmark = pytest.mark.serial
+
 
 def alive(pid: int) -> bool:
     """Whether a process runs (a zombie does not count)."""

@@ -29,6 +29,9 @@ from atepomdp.ate.planning import ExactOutcome, Planner
 from atepomdp.behaviours import learn_behaviours
 from atepomdp.solver.pomdpsolve import PomdpSolve
 
+# it slows the solver it starts by signals and compares held time: alone on the machine
+pytestmark = pytest.mark.serial
+
 
 class Throttle:
     """Keeps this process's pomdp-solve children stopped most of the time (SIGSTOP for

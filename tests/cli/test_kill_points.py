@@ -20,6 +20,9 @@ from pathlib import Path
 import pytest
 from helpers import problem
 
+# it kills runs at moments it chooses and waits for their processes: alone on the machine
+pytestmark = pytest.mark.serial
+
 
 def processes_under(folder: Path) -> list[str]:
     """The processes whose current folder lies in ``folder``: pid and command line."""
