@@ -51,11 +51,12 @@ from bound_teams import draw_fitting
 
 from atepomdp import layouts
 from atepomdp._io import write_text
-from atepomdp.behaviours import Behaviours, learn_behaviours
+from atepomdp.behaviours import learn_behaviours
 from atepomdp.experiment.grid import Configuration, configuration_seed
 from atepomdp.gridworld import Cell
 from atepomdp.layouts import Layout
 from atepomdp.report.data import load_dissertation_tables
+from atepomdp.report.departures import load_distance_readings
 from atepomdp.report.fidelity import WITHIN, fidelity_cells
 from atepomdp.simulation import teams
 from atepomdp.simulation.loop import SimulationConfig, episode_setup, run_episode
@@ -175,13 +176,12 @@ def simulate_reading(
     layout: str | Layout,
     episodes: int,
     seed: int,
-    behaviours: Behaviours | None = None,
 ) -> pd.DataFrame:
     """Distance's episodes under one reading on a layout (a shipped one's name, or a
     placement as that layout), with the reproduction's seeds for Distance in that order."""
     layout = layout if isinstance(layout, Layout) else layouts.load(layout)
     name = layout.name
-    behaviours = behaviours or learn_behaviours(layout)
+    behaviours = learn_behaviours(layout)  # memoised: once per layout, not per reading
     config = SimulationConfig(
         team="distance",
         order=reading.order,
@@ -294,9 +294,8 @@ def over_placements(
         placements, _ = draw_fitting(name, count, tables, rng)
         for number, placement in enumerate(placements, 1):
             layout = placement.layout(name)
-            behaviours = learn_behaviours(layout)
             for reading in chosen:
-                frame = simulate_reading(reading, layout, episodes, seed, behaviours)
+                frame = simulate_reading(reading, layout, episodes, seed)
                 cells = fidelity_cells(frame, tables)
                 frames.append(
                     cells[cells["team"] == "distance"].assign(
@@ -388,18 +387,22 @@ def main() -> None:
     write_text(args.out / "cells.csv", cells.to_csv(index=False))
     write_text(args.out / "readings.md", markdown(summary, theirs, args))
     if args.ship:
-        header = (
-            "# Distance's cells under every reading of its rule, on the shipped layouts: "
-            f"scripts/distance_readings.py --episodes {args.episodes} --seed {args.seed}\n"
-        )
-        write_text(SHIPPED, header + summary.to_csv(index=False, float_format="%.6g"))
+        what = "Distance's cells under every reading of its rule, on the shipped layouts"
+        ship(SHIPPED, what, summary, f"--episodes {args.episodes} --seed {args.seed}")
     print(f"wrote {args.out}/readings.md")
+
+
+def ship(path: Path, what: str, frame: pd.DataFrame, command: str) -> None:
+    """Write a file the report reads: a header line saying what it holds and the command
+    that wrote it, then the table (numbers to 6 significant digits)."""
+    header = f"# {what}: scripts/distance_readings.py {command}\n"
+    write_text(path, header + frame.to_csv(index=False, float_format="%.6g"))
 
 
 def run_placements(args: argparse.Namespace) -> None:
     """The readings that keep Sample's cells within 2 SE (by the shipped file), on the
     drawn placements of each layout off Sample."""
-    shipped = pd.read_csv(SHIPPED, comment="#", keep_default_na=False)
+    shipped = load_distance_readings()
     keeping = set(shipped.loc[shipped["sample_within"] == shipped["sample_cells"], "reading"])
     chosen = [r for r in readings() if r.text() in keeping]
     per_placement = over_placements(chosen, args.placements, args.episodes, args.seed)
@@ -410,20 +413,18 @@ def run_placements(args: argparse.Namespace) -> None:
     cells = placed_cells(per_placement)
     write_text(args.out / "placed_cells.csv", cells.to_csv(index=False))
     if args.ship:
-        write_text(
-            SHIPPED_CELLS,
-            "# Distance's cells off Sample over the readings that keep Sample's cells and "
-            f"{args.placements} drawn placements per layout: scripts/distance_readings.py "
-            f"--placements {args.placements} --episodes {args.episodes} --seed {args.seed}\n"
-            + cells.to_csv(index=False, float_format="%.6g"),
+        command = f"--placements {args.placements} --episodes {args.episodes} --seed {args.seed}"
+        what = (
+            "Distance's cells off Sample over the readings that keep Sample's cells and "
+            f"{args.placements} drawn placements per layout"
         )
-        header = (
-            "# The readings of the Distance rule that keep Sample's cells, on drawn placements "
+        ship(SHIPPED_CELLS, what, cells, command)
+        what = (
+            "The readings of the Distance rule that keep Sample's cells, on drawn placements "
             "of each layout off Sample (per reading and layout, the best placement and the "
-            "one that collides most): scripts/distance_readings.py "
-            f"--placements {args.placements} --episodes {args.episodes} --seed {args.seed}\n"
+            "one that collides most)"
         )
-        write_text(SHIPPED_PLACED, header + summary.to_csv(index=False, float_format="%.6g"))
+        ship(SHIPPED_PLACED, what, summary, command)
     totals = summary.groupby(["order", "reading"], sort=False).agg(
         within=("best_within", "sum"), most_collisions=("most_collisions", "mean")
     )
