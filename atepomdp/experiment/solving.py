@@ -20,7 +20,7 @@ import hashlib
 import itertools
 import json
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -154,6 +154,18 @@ def decision_key(model: AteModel, solver: Planner) -> str:
     return hashlib.sha256(f"{text}|{solver.rule}|{binary}".encode()).hexdigest()
 
 
+@dataclass(frozen=True)
+class SolvedModel:
+    """One model's part of a run's solve: its table row, method and files, and what the
+    run remembers of it (decision key, where the cache keeps its solution)."""
+
+    row: dict[str, Any]
+    method: str
+    files: list[Path]
+    located: KnownSolution | None
+    key: str = ""
+
+
 def solve_model(
     entry: ModelSpec,
     solver: Planner,
@@ -161,7 +173,7 @@ def solve_model(
     check: bool,
     folder: Path,
     model: AteModel | None = None,
-) -> tuple[dict[str, Any], str, list[Path], KnownSolution | None]:
+) -> SolvedModel:
     """Solve one model (`Planner.plan`: exact while its forecast fits the budget, else
     grid); write its files; its table row, method, files and where the cache keeps it.
 
@@ -196,12 +208,12 @@ def solve_model(
         **planned.outcome.row(),
         check=difference,
     )
-    return row, method, files, solver.locate(model, method, solution)
+    return SolvedModel(row, method, files, solver.locate(model, method, solution))
 
 
 def _solve_remembering(
     entry: ModelSpec, solver: Planner, memory: dict[str, dict[str, Any]], check: bool, folder: Path
-) -> tuple[dict[str, Any], str, list[Path], str, KnownSolution | None]:
+) -> SolvedModel:
     """`solve_model`, or its remembered outcome when this exact model was solved before.
 
     The memory (MODELS_DIR/methods.json) maps a model's decision key to the method chosen
@@ -215,9 +227,11 @@ def _solve_remembering(
         files = [folder / f"{entry.name}.{suffix}" for suffix in ("POMDP", "alpha", "pg")]
         if all(f.is_file() for f in files[:2]):
             row = dict(known["row"], reused=True)
-            return row, str(known["method"]), [f for f in files if f.is_file()], key, None
-    row, method, files, located = solve_model(entry, solver, _outcome(known), check, folder, model)
-    return row, method, files, key, located
+            return SolvedModel(
+                row, str(known["method"]), [f for f in files if f.is_file()], None, key
+            )
+    solved = solve_model(entry, solver, _outcome(known), check, folder, model)
+    return replace(solved, key=key)
 
 
 def _outcome(known: object) -> ExactOutcome | None:
@@ -298,7 +312,7 @@ def prepare_policies(
             memory = dict(json.loads(memory_path.read_text()))
         except (ValueError, TypeError):
             memory = {}
-    results: dict[str, tuple[dict[str, Any], str, list[Path], str, KnownSolution | None]] = {}
+    results: dict[str, SolvedModel] = {}
     work = [
         (entry, solver, memory, check, Path(models_dir) / entry.layout) for entry, check in entries
     ]
@@ -316,15 +330,16 @@ def prepare_policies(
                 results[name] = future.result()
     rows, files, reused_models = [], [], set()
     for entry, _ in entries:
-        row, method, written, key, located = results[entry.name]
+        solved = results[entry.name]
+        row = dict(solved.row)
         if row.pop("reused", False):
             reused_models.add(entry.name)
         rows.append(row)
-        files += written
-        solver.methods[entry.name] = method
-        if located is not None:
-            solver.solutions[entry.name] = located
-        memory[key] = {"method": method, "row": _jsonable(row)}
+        files += solved.files
+        solver.methods[entry.name] = solved.method
+        if solved.located is not None:
+            solver.solutions[entry.name] = solved.located
+        memory[solved.key] = {"method": solved.method, "row": _jsonable(row)}
     if entries:
         memory_path.parent.mkdir(parents=True, exist_ok=True)
         _io.write_text(memory_path, json.dumps(memory, indent=1, sort_keys=True) + "\n")
