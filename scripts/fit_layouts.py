@@ -8,12 +8,16 @@ the rest of the tables (Random, Distance and the ATE teams) make most likely:
    Human totals over all n! task orders (functions of the Manhattan distances alone) lie
    within 2 standard errors of both orders' rows. For 5×5 every unlabelled placement is
    enumerated (25 × C(24, 4) = 265,650); for 6x6 and 7x7 only the ones the search meets.
-   A placement must also keep the prose (`PROSE`): in 5x5A B and D close, in 5x5C C and
-   D close, in 7x7 D, E and F close to one another and A and B close ("close": at most
-   2 apart, as in the first reconstruction).
+   A placement must also keep the prose (`PROSE`): in 5x5A B and D close, in 5x5B C
+   close to the start and a first move of its own for every object, in 5x5C C and D
+   close, in 7x7 D, E and F close to one another and A and B close ("close": at most 2
+   apart, as in the first reconstruction).
 2. Screen: a local search from the shipped layout over fitting placements (one object or
    the start moved to an empty cell, or two labels swapped), scored by the Random and
    Distance teams' cells (no model to solve), `--screen-episodes` per configuration.
+   With `--enumerate` (5×5 only) every labelled placement that fits and keeps the prose
+   is screened instead, by every team (`--screen-teams all`) if asked: where the prose
+   leaves few, a search has nothing to miss.
 3. Score: the shipped layout and the best few of the search with every team, the ATE
    teams included (their models solved by the grid method, exact at every belief the
    robots meet, through the solver cache, so a rerun reuses them), `--episodes` per
@@ -27,6 +31,7 @@ seeded episodes for every placement, so differences in χ² are not start-cell n
 The relative likelihood of the scored placements is exp(−(χ² − χ²_best) / 2).
 
 Run:  .venv/bin/python scripts/fit_layouts.py [--layouts 5x5a,6x6] [--out fit-layouts]
+      .venv/bin/python scripts/fit_layouts.py --layouts 5x5b --enumerate --screen-teams all
 It writes OUT/fit.json and OUT/fit.md (candidates, scores, confidence, seconds) and
 prints the best placement of each layout; it never edits the shipped files.
 """
@@ -34,6 +39,7 @@ prints the best placement of each layout; it never edits the shipped files.
 from __future__ import annotations
 
 import argparse
+import functools
 import itertools
 import json
 import math
@@ -41,6 +47,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import pandas as pd
@@ -50,7 +57,7 @@ from atepomdp.ate.bank import bank_for
 from atepomdp.ate.model import AteModel
 from atepomdp.ate.planning import solver_for
 from atepomdp.behaviours import learn_behaviours
-from atepomdp.gridworld import Cell
+from atepomdp.gridworld import Cell, manhattan
 from atepomdp.layouts import Layout
 from atepomdp.pomdp.protocols import PolicyBank
 from atepomdp.report.data import load_dissertation_tables
@@ -59,16 +66,31 @@ from atepomdp.simulation import simulate, teams
 from atepomdp.simulation.world import ORDERS
 
 WEAK = ("5x5a", "5x5c", "6x6", "7x7")
-#: pairs of objects the dissertation's text places close together, per layout (§4.2.2:
-#: "B and D located close together" in 5x5A, "C and D are located close together" in
-#: 5x5C; §4.2.3 and §4.3: "D, E and F being placed close to one another" and the A, B
-#: example of 7x7)
-PROSE: dict[str, tuple[tuple[int, int], ...]] = {
-    "5x5a": ((1, 3),),
-    "5x5c": ((2, 3),),
-    "7x7": ((3, 4), (4, 5), (3, 5), (0, 1)),
-}
 CLOSE = 2
+
+
+@dataclass(frozen=True)
+class Prose:
+    """What the dissertation's text says of a layout's geometry, as conditions on cells."""
+
+    #: pairs of objects (indices: A = 0) at most `CLOSE` apart
+    close: tuple[tuple[int, int], ...] = ()
+    #: objects at most `CLOSE` from the start
+    near_start: tuple[int, ...] = ()
+    #: every object's trajectory from the start begins with a move of its own
+    own_first_moves: bool = False
+
+
+#: §4.2.2: "B and D located close together" in 5x5A; in 5x5B "moving in any cardinal
+#: direction would immediately give away the intention of the human" and "the human
+#: starting close to object C"; "C and D are located close together" in 5x5C; §4.2.3
+#: and §4.3: "D, E and F being placed close to one another" and the A, B example of 7x7
+PROSE: dict[str, Prose] = {
+    "5x5a": Prose(close=((1, 3),)),
+    "5x5b": Prose(near_start=(2,), own_first_moves=True),
+    "5x5c": Prose(close=((2, 3),)),
+    "7x7": Prose(close=((3, 4), (4, 5), (3, 5), (0, 1))),
+}
 SE_FLOOR = 0.05
 SCREEN_TEAMS = ("random", "distance")
 #: placements the None and Human rows fit as well, from other distance classes (start
@@ -238,12 +260,45 @@ def fits(placement: Placement, theirs: np.ndarray) -> tuple[bool, float]:
 
 
 def keeps_prose(placement: Placement, name: str) -> bool:
-    """Whether the objects the text places close together are at most `CLOSE` apart."""
+    """Whether the placement meets every condition the text puts on layout ``name``."""
+    prose = PROSE.get(name, Prose())
     cells = placement.objects
-    return all(
-        abs(cells[i][0] - cells[j][0]) + abs(cells[i][1] - cells[j][1]) <= CLOSE
-        for i, j in PROSE.get(name, ())
+    if not all(manhattan(cells[i], cells[j]) <= CLOSE for i, j in prose.close):
+        return False
+    if not all(manhattan(cells[i], placement.start) <= CLOSE for i in prose.near_start):
+        return False
+    return not prose.own_first_moves or _own_first_moves(
+        placement.n_rows, placement.n_cols, placement.start, frozenset(cells)
     )
+
+
+@functools.cache
+def _own_first_moves(n_rows: int, n_cols: int, start: Cell, objects: frozenset[Cell]) -> bool:
+    """Whether the person's learned trajectories from the start to the objects begin with
+    pairwise different moves (labels do not matter, so once per set of cells)."""
+    placement = Placement(n_rows, n_cols, start, tuple(sorted(objects)))
+    layout = placement.layout("prose")
+    perspective = layout.perspectives()[0]
+    firsts = [t.moves[0] for t in learn_behaviours(layout).from_perspective(perspective)]
+    return len(set(firsts)) == len(firsts)
+
+
+def prose_placements(name: str, theirs: np.ndarray, n_objects: int) -> list[Placement]:
+    """Every labelled 5×5 placement whose None/Human rows fit and that keeps the prose of
+    layout ``name``, in a fixed order (starts and cells row by row, then labellings)."""
+    cells = [(r, c) for r in range(5) for c in range(5)]
+    out = []
+    for start in cells:
+        rest = [c for c in cells if c != start]
+        combos = np.array(list(itertools.combinations(rest, n_objects)))
+        z = row_z(exact_rows(np.repeat([start], len(combos), axis=0), combos), theirs)
+        for combo in combos[np.abs(z).max(axis=(1, 2)) <= 2.0]:
+            objects = [(int(r), int(c)) for r, c in combo]
+            for labelled in itertools.permutations(objects):
+                placement = Placement(5, 5, start, labelled)
+                if keeps_prose(placement, name):
+                    out.append(placement)
+    return out
 
 
 def count_fitting_5x5(theirs: np.ndarray, n_objects: int = 4) -> tuple[int, int]:
@@ -408,6 +463,7 @@ def search(
     steps: int,
     width: int,
     rng: np.random.Generator,
+    screen_teams: Sequence[str] = SCREEN_TEAMS,
 ) -> tuple[list[Score], int]:
     """Local search from the shipped layout and the alternatives, on the screen score.
 
@@ -422,7 +478,7 @@ def search(
     def screen(p: Placement) -> Score:
         """The screen score of a placement (once)."""
         if p.text() not in seen:
-            seen[p.text()] = score(p, name, SCREEN_TEAMS, episodes, seed, tables)
+            seen[p.text()] = score(p, name, screen_teams, episodes, seed, tables)
         return seen[p.text()]
 
     starts = [Placement.of(layouts.load(name))] + [
@@ -469,10 +525,32 @@ def fit_layout(
     began = time.perf_counter()
     theirs = table_rows(tables, name)
     shipped = Placement.of(layouts.load(name))
+    screen_teams = teams.names() if args.screen_teams == "all" else args.screen_teams.split(",")
     fitting = count_fitting_5x5(theirs, len(shipped.objects)) if shipped.n_rows == 5 else None
-    screened, rejected = search(
-        name, tables, args.screen_episodes, args.seed, args.steps, args.width, rng
-    )
+    if args.enumerate:
+        if shipped.n_rows != 5:
+            raise SystemExit(f"--enumerate: {name} is not 5x5 (its placements are too many)")
+        pool = prose_placements(name, theirs, len(shipped.objects))
+        screened = []
+        for number, placement in enumerate(pool, 1):
+            screened.append(
+                score(placement, name, screen_teams, args.screen_episodes, args.seed, tables)
+            )
+            if number % 20 == 0 or number == len(pool):
+                print(f"{name}: screened {number} of {len(pool)}", flush=True)
+        screened.sort(key=lambda s: s.chi2)
+        rejected = 0
+    else:
+        screened, rejected = search(
+            name,
+            tables,
+            args.screen_episodes,
+            args.seed,
+            args.steps,
+            args.width,
+            rng,
+            screen_teams,
+        )
     chosen = [shipped, *[s.placement for s in screened if s.placement != shipped][: args.top]]
     full = [score(p, name, teams.names(), args.episodes, args.seed, tables) for p in chosen]
     full = [s for s in full if s.cells > 0]
@@ -513,10 +591,12 @@ def fit_layout(
 
 def markdown(records: Sequence[dict[str, object]], args: argparse.Namespace) -> str:
     """The fit's report: per layout the scored candidates and the best."""
+    screened = "every fitting placement that keeps the prose" if args.enumerate else "search"
     lines = [
         "# Layout fit",
         "",
-        f"Screen: Random and Distance, {args.screen_episodes} episodes per configuration; "
+        f"Screen: {args.screen_teams} ({screened}), "
+        f"{args.screen_episodes} episodes per configuration; "
         f"score: every team, {args.episodes} episodes; seed {args.seed}. χ² = Σ z² over "
         f"every mean cell of both tables (standard error floor {SE_FLOOR}).",
         "",
@@ -524,10 +604,10 @@ def markdown(records: Sequence[dict[str, object]], args: argparse.Namespace) -> 
     for record in records:
         lines += [f"## {record['layout']}", ""]
         if record["fitting_unlabelled_5x5"] is not None:
-            fitting, close = record["fitting_unlabelled_5x5"]  # type: ignore[misc]
+            fitting, n_close = cast(tuple[int, int], record["fitting_unlabelled_5x5"])
             lines.append(
                 f"Unlabelled placements the None/Human rows fit: {fitting} of 265,650, "
-                f"{close} of them with two objects at most {CLOSE} apart."
+                f"{n_close} of them with two objects at most {CLOSE} apart."
             )
         lines += [
             f"Screened {record['screened']} placements; the None/Human filter and the "
@@ -558,6 +638,16 @@ def main() -> None:
     parser.add_argument("--width", type=int, default=12, help="neighbours scored per step")
     parser.add_argument("--top", type=int, default=3, help="searched placements fully scored")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--enumerate",
+        action="store_true",
+        help="screen every fitting placement that keeps the prose (5x5 only) instead of searching",
+    )
+    parser.add_argument(
+        "--screen-teams",
+        default=",".join(SCREEN_TEAMS),
+        help="teams of the screen, comma-separated, or 'all' (default: random,distance)",
+    )
     parser.add_argument("--out", type=Path, default=Path("fit-layouts"))
     args = parser.parse_args()
     tables = load_dissertation_tables()
