@@ -9,7 +9,7 @@ the rest of the tables (Random, Distance and the ATE teams) make most likely:
    within 2 standard errors of both orders' rows. For 5×5 every unlabelled placement is
    enumerated (25 × C(24, 4) = 265,650); for 6x6 and 7x7 only the ones the search meets.
    A placement must also keep the prose (`PROSE`): in 5x5A B and D close, in 5x5B C
-   close to the start and a first move of its own for every object, in 5x5C C and D
+   the object nearest the start and a first move of its own for every object, in 5x5C C and D
    close, in 7x7 D, E and F close to one another and A and B close ("close": at most 2
    apart, as in the first reconstruction).
 2. Screen: a local search from the shipped layout over fitting placements (one object or
@@ -75,8 +75,8 @@ class Prose:
 
     #: pairs of objects (indices: A = 0) at most `CLOSE` apart
     close: tuple[tuple[int, int], ...] = ()
-    #: objects at most `CLOSE` from the start
-    near_start: tuple[int, ...] = ()
+    #: the object nearer the start than every other one
+    nearest: int | None = None
     #: every object's trajectory from the start begins with a move of its own
     own_first_moves: bool = False
 
@@ -87,7 +87,7 @@ class Prose:
 #: and §4.3: "D, E and F being placed close to one another" and the A, B example of 7x7
 PROSE: dict[str, Prose] = {
     "5x5a": Prose(close=((1, 3),)),
-    "5x5b": Prose(near_start=(2,), own_first_moves=True),
+    "5x5b": Prose(nearest=2, own_first_moves=True),
     "5x5c": Prose(close=((2, 3),)),
     "7x7": Prose(close=((3, 4), (4, 5), (3, 5), (0, 1))),
 }
@@ -265,8 +265,10 @@ def keeps_prose(placement: Placement, name: str) -> bool:
     cells = placement.objects
     if not all(manhattan(cells[i], cells[j]) <= CLOSE for i, j in prose.close):
         return False
-    if not all(manhattan(cells[i], placement.start) <= CLOSE for i in prose.near_start):
-        return False
+    if prose.nearest is not None:
+        near = manhattan(cells[prose.nearest], placement.start)
+        if any(manhattan(c, placement.start) <= near for c in cells if c != cells[prose.nearest]):
+            return False
     return not prose.own_first_moves or _own_first_moves(
         placement.n_rows, placement.n_cols, placement.start, frozenset(cells)
     )
@@ -510,6 +512,20 @@ def search(
     return sorted(seen.values(), key=lambda s: s.chi2), rejected
 
 
+def distinct(scores: Iterable[Score]) -> list[Score]:
+    """The scores in their order, each outcome once: placements whose cells all came out
+    the same (mirror images and shifts the simulation cannot tell apart) are kept at the
+    first of them, so that the few placements scored in full differ."""
+    seen: set[tuple[float, ...]] = set()
+    out = []
+    for s in scores:
+        key = tuple(np.round(s.detail["ours"].to_numpy(float), 9)) if len(s.detail) else ()
+        if key not in seen:
+            seen.add(key)
+            out.append(s)
+    return out
+
+
 def confidence(scores: Sequence[Score]) -> list[float]:
     """Relative likelihoods exp(−(χ² − χ²_best)/2), normalised over the scored placements."""
     best = min(s.chi2 for s in scores)
@@ -551,9 +567,20 @@ def fit_layout(
             rng,
             screen_teams,
         )
-    chosen = [shipped, *[s.placement for s in screened if s.placement != shipped][: args.top]]
-    full = [score(p, name, teams.names(), args.episodes, args.seed, tables) for p in chosen]
-    full = [s for s in full if s.cells > 0]
+    others = [s.placement for s in distinct(screened) if s.placement != shipped]
+    chosen = [shipped, *others[: args.top]]
+    seeds = [int(x) for x in args.score_seeds.split(",")] if args.score_seeds else [args.seed]
+    by_seed: dict[str, list[float]] = {}
+    full = []
+    for placement in chosen:
+        runs = [score(placement, name, teams.names(), args.episodes, k, tables) for k in seeds]
+        if runs[0].cells == 0:
+            continue
+        by_seed[placement.text()] = [round(r.chi2, 2) for r in runs]
+        mean = float(np.mean([r.chi2 for r in runs]))
+        full.append(
+            Score(placement, mean, runs[0].cells, runs[0].worst, sum(r.seconds for r in runs))
+        )
     weights = confidence(full)
     ranked = sorted(zip(full, weights, strict=True), key=lambda sw: sw[0].chi2)
     screen_of = {s.placement.text(): s for s in screened}
@@ -565,13 +592,14 @@ def fit_layout(
         "rejected_by_none_human": rejected,
         "screen": [
             {"grid": s.placement.text(), "chi2": round(s.chi2, 2), "cells": s.cells}
-            for s in screened[:12]
+            for s in (screened if args.enumerate else screened[:12])
         ],
         "scored": [
             {
                 "grid": s.placement.text(),
                 "shipped": s.placement == shipped,
                 "chi2": round(s.chi2, 2),
+                "chi2_by_seed": by_seed[s.placement.text()],
                 "cells": s.cells,
                 "screen_chi2": round(screen_of[s.placement.text()].chi2, 2)
                 if s.placement.text() in screen_of
@@ -597,7 +625,9 @@ def markdown(records: Sequence[dict[str, object]], args: argparse.Namespace) -> 
         "",
         f"Screen: {args.screen_teams} ({screened}), "
         f"{args.screen_episodes} episodes per configuration; "
-        f"score: every team, {args.episodes} episodes; seed {args.seed}. χ² = Σ z² over "
+        f"score: every team, {args.episodes} episodes; seed {args.seed}"
+        f"{f' (score: mean over seeds {args.score_seeds})' if args.score_seeds else ''}. "
+        "χ² = Σ z² over "
         f"every mean cell of both tables (standard error floor {SE_FLOOR}).",
         "",
     ]
@@ -614,14 +644,15 @@ def markdown(records: Sequence[dict[str, object]], args: argparse.Namespace) -> 
             f"prose rejected {record['rejected_by_none_human']} neighbours. "
             f"{record['seconds']} s.",
             "",
-            "| grid | shipped | χ² (cells) | screen χ² | None/Human max abs z | likelihood | "
-            "worst cell |",
+            "| grid | shipped | χ² (cells; per seed) | screen χ² | None/Human max abs z | "
+            "likelihood | worst cell |",
             "|---|---|---:|---:|---:|---:|---|",
         ]
         for row in record["scored"]:  # type: ignore[attr-defined]
             lines.append(
                 f"| `{row['grid']}` | {'yes' if row['shipped'] else ''} | "
-                f"{row['chi2']} ({row['cells']}) | {row['screen_chi2']} | "
+                f"{row['chi2']} ({row['cells']}; {', '.join(map(str, row['chi2_by_seed']))}) | "
+                f"{row['screen_chi2']} | "
                 f"{row['none_human_max_z']} | {row['likelihood']:.3f} | {row['worst']} |"
             )
         lines += ["", f"Best: `{record['best']}`.", ""]
@@ -642,6 +673,11 @@ def main() -> None:
         "--enumerate",
         action="store_true",
         help="screen every fitting placement that keeps the prose (5x5 only) instead of searching",
+    )
+    parser.add_argument(
+        "--score-seeds",
+        default="",
+        help="seeds of the full scoring, comma-separated; χ² is their mean (default: --seed)",
     )
     parser.add_argument(
         "--screen-teams",

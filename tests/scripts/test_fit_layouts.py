@@ -25,11 +25,13 @@ def test_every_shipped_layout_keeps_its_prose(name: str) -> None:
         ("..A../...../..H.B/..C../D....", True, "D's first move is still its own"),
         # A moved to the upper right: A and B both start with `right`
         ("....A/...../D.H.B/..C../.....", False, "A and B share their first move"),
-        # H one row up: C, still straight below, is now three moves away
-        ("..A../D.H.B/...../...../..C..", False, "C is not close to the start"),
+        # H one row up: A is now next to it, and C two moves away
+        ("..A../D.H.B/...../..C../.....", False, "A is nearer the start than C"),
+        # H one row up, C one row up: A and C both next to H
+        ("..A../D.H.B/..C../...../.....", False, "A is as near the start as C"),
     ],
 )
-def test_5x5b_prose_needs_c_near_the_start_and_a_first_move_per_object(
+def test_5x5b_prose_needs_c_nearest_the_start_and_a_first_move_per_object(
     grid: str, kept: bool, why: str
 ) -> None:
     assert fit.keeps_prose(fit.Placement.from_grid(grid.split("/")), "5x5b") is kept, why
