@@ -131,9 +131,13 @@ LAYOUT_CONFIDENCE: dict[str, str] = {
     "drawn at random, docs/layouts.md) it is the most likely in both seeds (χ² 358 and 370 "
     "over 102 cells, against 681 to 776 for the earlier choices). Moderate: about 150 of "
     "the thousands of fitting placements were run with the robot teams.",
-    "5x5b": "the None/Human rows nearly determine its distances (144 placements fit); "
-    "the random placements that score better put A, not C, next to H, against the prose "
-    "(C next to H, a first move of its own for each object).",
+    "5x5b": "the None/Human rows nearly determine its distances (144 unlabelled "
+    "placements fit). Of the 216 labelled placements that fit and keep the prose (C next "
+    "to H and nearer it than any other object, a first move of its own for each object), "
+    "every one screened with every team, it is the most likely in three seeds (χ² 398 to "
+    "403 over 102 cells, against 555 to 575 for the earlier choice). Good within the "
+    "prose; drawn placements that break it (A, not C, nearest H) score better still (368 "
+    "and 385).",
     "5x5c": "fits the None/Human rows (one of 13,108) and keeps the prose; χ² 502 "
     "against 890 for the first reconstruction in every seed. Moderate; the labels of A "
     "and C are not determined (swapped, they tie).",
