@@ -127,10 +127,10 @@ DEPARTURES: tuple[Departure, ...] = (
 LAYOUT_CONFIDENCE: dict[str, str] = {
     "sample": "known exactly (objects in the corners, H in the centre).",
     "5x5a": "fits the None/Human rows (one of 28,236 unlabelled placements that do) and "
-    "keeps the prose; of the placements scored with every team (a local search's and 40 "
-    "drawn at random, docs/layouts.md) it is the most likely in both seeds (χ² 358 and 370 "
-    "over 102 cells, against 681 to 776 for the earlier choices). Moderate: about 150 of "
-    "the thousands of fitting placements were run with the robot teams.",
+    "keeps the prose; of the placements scored with every team (two local searches' and 40 "
+    "drawn at random, docs/layouts.md) it is the most likely in three seeds (χ² 278 to 298 "
+    "over 102 cells, against 358 to 776 for the earlier choices). Moderate: a few hundred "
+    "of the thousands of fitting placements were run with the robot teams.",
     "5x5b": "the None/Human rows nearly determine its distances (144 unlabelled "
     "placements fit). Of the 216 labelled placements that fit and keep the prose (C next "
     "to H and nearer it than any other object, a first move of its own for each object), "
@@ -138,9 +138,10 @@ LAYOUT_CONFIDENCE: dict[str, str] = {
     "403 over 102 cells, against 555 to 575 for the earlier choice). Good within the "
     "prose; drawn placements that break it (A, not C, nearest H) score better still (368 "
     "and 385).",
-    "5x5c": "fits the None/Human rows (one of 13,108) and keeps the prose; χ² 502 "
-    "against 890 for the first reconstruction in every seed. Moderate; the labels of A "
-    "and C are not determined (swapped, they tie).",
+    "5x5c": "fits the None/Human rows (one of 13,108) and keeps the prose; χ² 403 to 432 "
+    "in three seeds, against 498 to 510 for the earlier choice and 890 to 985 for the "
+    "first reconstruction. Moderate; the labels of A, C and D are not determined (swaps "
+    "stay within the seeds' spread).",
     "6x6": "the first reconstruction. A drawn placement scores better in both seeds (χ² "
     "701 and 726 against 888) but has the same exact None mean (30.2, near the edge of "
     "both tables' 2 SE), and this reproduction's episodes put its arranged None total "
