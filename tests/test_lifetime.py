@@ -126,7 +126,9 @@ def test_an_exception_stops_the_workers_at_once() -> None:
         raise RuntimeError("stop")
     assert time.monotonic() - began < 40  # the tasks sleep 60 s: they were not waited for
     assert all(not alive(p) for p in workers)
-    assert all(f.cancelled() or f.done() for f in futures)
+    # the queued tasks are cancelled at once; the running ones are failed by the pool's
+    # manager thread as soon as it sees their workers gone
+    assert wait_until(lambda: all(f.cancelled() or f.done() for f in futures), within=10)
 
 
 def test_jobs_are_capped_at_the_usable_cores() -> None:
