@@ -285,16 +285,23 @@ def _own_first_moves(n_rows: int, n_cols: int, start: Cell, objects: frozenset[C
     return len(set(firsts)) == len(firsts)
 
 
-def prose_placements(name: str, theirs: np.ndarray, n_objects: int) -> list[Placement]:
-    """Every labelled 5×5 placement whose None/Human rows fit and that keeps the prose of
-    layout ``name``, in a fixed order (starts and cells row by row, then labellings)."""
+def _fitting_5x5(theirs: np.ndarray, n_objects: int) -> Iterable[tuple[Cell, np.ndarray]]:
+    """Per start cell of a 5×5 grid, row by row: the unlabelled object cells whose exact
+    None/Human rows fit (every |z| ≤ 2), as an (n, n_objects, 2) array."""
     cells = [(r, c) for r in range(5) for c in range(5)]
-    out = []
     for start in cells:
         rest = [c for c in cells if c != start]
         combos = np.array(list(itertools.combinations(rest, n_objects)))
         z = row_z(exact_rows(np.repeat([start], len(combos), axis=0), combos), theirs)
-        for combo in combos[np.abs(z).max(axis=(1, 2)) <= 2.0]:
+        yield start, combos[np.abs(z).max(axis=(1, 2)) <= 2.0]
+
+
+def prose_placements(name: str, theirs: np.ndarray, n_objects: int) -> list[Placement]:
+    """Every labelled 5×5 placement whose None/Human rows fit and that keeps the prose of
+    layout ``name``, in a fixed order (starts and cells row by row, then labellings)."""
+    out = []
+    for start, fitting in _fitting_5x5(theirs, n_objects):
+        for combo in fitting:
             objects = [(int(r), int(c)) for r, c in combo]
             for labelled in itertools.permutations(objects):
                 placement = Placement(5, 5, start, labelled)
@@ -307,17 +314,12 @@ def count_fitting_5x5(theirs: np.ndarray, n_objects: int = 4) -> tuple[int, int]
     """How many unlabelled 5×5 placements (a start, n object cells) fit the rows, and how
     many of them have two objects at most `CLOSE` apart (so that some labelling keeps a
     one-pair prose)."""
-    cells = [(r, c) for r in range(5) for c in range(5)]
     total = close = 0
-    for start in cells:
-        rest = [c for c in cells if c != start]
-        combos = np.array(list(itertools.combinations(rest, n_objects)))
-        z = row_z(exact_rows(np.repeat([start], len(combos), axis=0), combos), theirs)
-        ok = np.abs(z).max(axis=(1, 2)) <= 2.0
+    for _, combos in _fitting_5x5(theirs, n_objects):
         pair = np.abs(combos[:, :, None, :] - combos[:, None, :, :]).sum(-1)
         pair[:, np.arange(n_objects), np.arange(n_objects)] = 99
-        total += int(ok.sum())
-        close += int((ok & (pair.min(axis=(1, 2)) <= CLOSE)).sum())
+        total += len(combos)
+        close += int((pair.min(axis=(1, 2)) <= CLOSE).sum())
     return total, close
 
 
