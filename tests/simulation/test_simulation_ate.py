@@ -15,6 +15,8 @@ from atepomdp.ate import build_ate_model
 from atepomdp.ate.bank import AtePolicies
 from atepomdp.ate.beliefs import runtime_beliefs
 from atepomdp.ate.planning import grid, incprune
+from atepomdp.behaviours import learn_behaviours
+from atepomdp.gridworld import Move
 from atepomdp.simulation import simulate
 from atepomdp.simulation.loop import make_team, run_episode
 from atepomdp.simulation.studies import true_task
@@ -186,3 +188,35 @@ def test_ate_teams_run_on_every_layout(name, team, order, grid_solve):
         for _, episode in frame.groupby("episode"):
             done = [t for c in episode["completed"] if c for t in c.split(",")]
             assert sorted(done) == layout.tasks
+
+
+def test_d_waits_for_the_person_to_collect_the_task_it_inferred(solver_binary, tmp_path):
+    """D's next model is of the trajectories from the object X it indicated: done with its
+    own short task first, it waits while the person walks on to X, and starts that model
+    in the step the person thinks at X, with none of the moves towards X in its belief."""
+    layout = layouts.parse("name: corridor\nC....A..HB\n.........D\n", source="corridor")
+    behaviours = learn_behaviours(layout)
+    solve = grid(cache=tmp_path, binary=str(solver_binary))
+    banks = {v: AtePolicies(behaviours, v, solve=solve) for v in ("D", "S")}
+    team = make_team("ate-d", behaviours, "partial", policies=lambda v: banks[v])
+    world = World(layout, behaviours, ["C", "B", "A", "D"], arranged=True)
+    trace: list[str] = []
+    run_episode(world, team, "H", np.random.default_rng(0), trace=trace)
+    robot = team[1]
+
+    to_c = behaviours.of("H", "C")
+    # the person thinks in step 1 and walks from step 2; only C's way is 4 lefts long
+    assert to_c.moves[:4] == (*behaviours.of("H", "A").moves[:3], Move.LEFT)
+    collected_c = 1 + len(to_c)  # step 10: after the robot has done B (steps 7 and 8)
+    first, second = robot.indications
+    assert first[:3] == (5, "C", "C")
+    for t in range(9, collected_c + 1):
+        assert f"the person collects C in step {collected_c}" in trace[t - 1]
+    # from C, the first move that tells A's way from D's
+    c_a, c_d = behaviours.of("C", "A").moves, behaviours.of("C", "D").moves
+    parts = next(i for i, (a, d) in enumerate(zip(c_a, c_d, strict=False)) if a != d)
+    # the person thinks at C in step collected_c + 1 and moves from the step after
+    assert second[:3] == (collected_c + 2 + parts, "A", "A")
+    assert robot.resets == 0
+    assert not [event for event in world.events if event[2] == "collision"]
+    assert world.completed == {"B": "robot", "C": "human", "A": "human", "D": "robot"}

@@ -18,7 +18,9 @@ They differ in how a thinking phase starts, and so in where their models come fr
   per perspective for D, per perspective and remaining tasks for S), its belief
   (``b_partial`` with the person's progress, or ``b_full``) over the tasks still in its
   list; a reset re-initialises with the model of the person's true perspective, over every
-  task it has not done itself.
+  task it has not done itself. D, done with its own task before the person has collected
+  the task X it indicated, waits for that (it counts the person's moves left to X), so its
+  model of X's perspective sees only moves from X.
 - `FullAteRobot`: the full model of every perspective (``policies.get(tasks)``), so it
   never asks the simulation where the person is. When it stops watching to do a task it
   keeps `Whereabouts`: the trajectories its belief held and, by its own clock and the
@@ -126,6 +128,8 @@ class BeliefRobot(IndicatingRobot):
             self.booked = "idle"
             self.note = "loads the next model"
             return None
+        if self._waits(view):
+            return None
         why = self._prepare(view)
         if why is not None:
             return self._pick(self.inferred, why)
@@ -133,6 +137,10 @@ class BeliefRobot(IndicatingRobot):
         if chosen is None and view.t == 1 and self.timing == "same-step-late-start":
             self.booked = "idle"  # the person thinks first: nothing to see yet
         return chosen
+
+    def _waits(self, view: View) -> bool:
+        """Whether this think step only waits, with nothing of its model to observe."""
+        return False
 
     @abstractmethod
     def _prepare(self, view: View) -> str | None:
@@ -287,7 +295,46 @@ class BeliefRobot(IndicatingRobot):
 
 class AteRobot(BeliefRobot):
     """The dissertation's ATE-POMDP (D) and (S) robot: the model of the person's
-    perspective (see the module)."""
+    perspective (see the module).
+
+    D's next model is of the trajectories from the object X it indicated, so the person's
+    moves still on the way to X are not moves of that model: certain of the person's
+    state when it indicated, the robot counts the moves left to X (and the warning steps
+    its collisions cost) and, if it is done with its own task first, waits (thinking,
+    nothing to observe) until the person has collected X.
+    """
+
+    def begin(self, world: World, body: Body, rng: np.random.Generator) -> None:
+        """No person on its way yet."""
+        super().begin(world, body, rng)
+        self.person_arrives = 0  # the step D counts the person to collect its task X in
+
+    def warned(self, task: str, view: View) -> None:
+        """The person warns before it goes on: its way to X takes that much longer."""
+        super().warned(task, view)
+        if self.person_arrives >= view.t:
+            self.person_arrives += self.world.collision_cost
+
+    def _waits(self, view: View) -> bool:
+        """D with no belief yet, while the person is still on its way to X."""
+        if self.variant != "D" or self.b is not None or view.t > self.person_arrives:
+            return False
+        self.note = f"wait: the person collects {self.inferred} in step {self.person_arrives}"
+        return True
+
+    def _arrival(self, view: View) -> int:
+        """The step the person collects the task D is certain of, by its belief now
+        (the latest of the states it holds; this step's move counted once)."""
+        assert self.model is not None and self.b is not None
+        moved = 0 if self.seen_now or view.observation is None else 1
+        latest = 0
+        for state in np.flatnonzero(self.b > 1e-12):
+            place = self.model.state_of(int(state))
+            if place is not None:
+                perspective, task, k = place
+                left = len(self.model.trajectory(perspective, task)) - k - moved
+                latest = max(latest, left)
+        return view.t + latest
 
     def _prepare(self, view: View) -> str | None:
         """A new thinking phase starts with the model of the perspective the person is on:
@@ -309,6 +356,8 @@ class AteRobot(BeliefRobot):
         """D: X leaves its list, it picks a task itself, and its next model is X's
         perspective. S: it does X; the person's task leaves its list only when its belief
         holds that task alone."""
+        if self.variant == "D":
+            self.person_arrives = self._arrival(view)
         self.inferred = person
         self.b = None
         if self.variant == "D":
