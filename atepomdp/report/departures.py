@@ -18,7 +18,7 @@ from importlib import resources
 
 import pandas as pd
 
-from atepomdp.report.fidelity import cell_label
+from atepomdp.report.fidelity import WITHIN, cell_label
 
 
 @dataclass(frozen=True)
@@ -117,7 +117,11 @@ DEPARTURES: tuple[Departure, ...] = (
         "which the None and Human rows leave open and the fit narrows only partly "
         "(docs/layouts.md). A collision of a certain robot is a race: the person, thinking "
         "first, takes the task the robot selects in that step, or the robot's model is of "
-        "the wrong perspective after the person did a task the robot never saw.",
+        "the wrong perspective after the person did a task the robot never saw. On Sample, "
+        "whose layout is known, table 4.2's D thinks 0.6 steps less in arranged order than "
+        "table 4.1's in random order (6.40 ± 0.73 against 7.00 ± 0.45); ours holds the same "
+        "tasks in its belief in both orders (the text gives no rule by which the order "
+        "narrows it), so it thinks alike in both and never less than 7 steps on Sample.",
     ),
 )
 
@@ -210,6 +214,94 @@ def placement_bounds(cells: pd.DataFrame, bounds: pd.DataFrame) -> str:
         cell_s = "cell" if known == 1 else "cells"
         parts.append(f"The {known} Sample {cell_s} here had no draw: that layout is known.")
     return " ".join(parts)
+
+
+def _drawn_within(cells: pd.DataFrame, bounds: pd.DataFrame) -> pd.Series:
+    """On how many drawn placements (``bounds``, the rows of `load_placement_bounds`)
+    each of ``cells`` lies within 2 SE; -1 where none was drawn (Sample's, whose layout
+    is known)."""
+    keyed = bounds.set_index(["layout", "order", "team", "belief", "metric"])["within"]
+    keys = zip(
+        cells["layout"],
+        cells["order"],
+        cells["team"],
+        cells["belief"],
+        cells["metric"],
+        strict=True,
+    )
+    return pd.Series(
+        [int(keyed.loc[key]) if key in keyed.index else -1 for key in keys],
+        index=cells.index,
+    )
+
+
+def _every_reading_out(cells: pd.DataFrame, placed_cells: pd.DataFrame) -> pd.Series:
+    """Which of ``cells`` are Distance cells that no reading of the rule keeping Sample's
+    cells brings within 2 SE on any drawn placement (``placed_cells``)."""
+    never = placed_cells[placed_cells["within"].astype(int) == 0]
+    keys = set(zip(never["order"], never["table"].astype(str), never["metric"], strict=True))
+    return pd.Series(
+        [
+            team == "distance" and (order, str(table), metric) in keys
+            for team, order, table, metric in zip(
+                cells["team"], cells["order"], cells["table"], cells["metric"], strict=True
+            )
+        ],
+        index=cells.index,
+        dtype=bool,
+    )
+
+
+def departures_in_sum(
+    cells: pd.DataFrame,
+    groups: list[tuple[Departure, pd.DataFrame]],
+    bounds: pd.DataFrame,
+    placed_cells: pd.DataFrame,
+) -> list[str]:
+    """The departing cells of each group counted by what the draws show: outside 2 SE on
+    every placement drawn (the rules depart), within on some (the lost layout may explain
+    them), or on Sample, whose layout is known; then the share within 2 SE of the cells left
+    once the first kind is set aside. ``cells`` are the rows of `fidelity_cells`,
+    ``groups`` the departures with their cells; [] when no cell departs."""
+    outside = cells[cells["z"].abs() > WITHIN]
+    if outside.empty:
+        return []
+    rows = [(departure.title, mine) for departure, mine in groups]
+    rest = outside.drop(index=[i for _, mine in groups for i in mine.index])
+    if not rest.empty:
+        rows.append(("Other cells", rest))
+    lines = [
+        "| departure | outside 2 SE | on every placement drawn | of them, for every reading "
+        "of Distance | within on some placement | on Sample (layout known) |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    totals = [0] * 5
+    for title, mine in rows:
+        drawn = _drawn_within(mine, bounds)
+        ruled = drawn == 0
+        counts = [
+            len(mine),
+            int(ruled.sum()),
+            int((ruled & _every_reading_out(mine, placed_cells)).sum()),
+            int((drawn > 0).sum()),
+            int((drawn < 0).sum()),
+        ]
+        totals = [a + b for a, b in zip(totals, counts, strict=True)]
+        lines.append(f"| {title} | " + " | ".join(map(str, counts)) + " |")
+    lines.append("| all | " + " | ".join(f"**{n}**" for n in totals) + " |")
+    within, left = len(cells) - len(outside), len(cells) - totals[1]
+    lines += [
+        "",
+        f"{totals[1]} of the {totals[0]} departing cells stay outside 2 SE on every placement "
+        "drawn, under this reproduction's rules, so the rules, not the reconstruction, make "
+        f"them depart ({totals[2]} of them under every reading of the Distance rule that "
+        f"keeps Sample's cells, too). Set aside, they leave {within} of {left} cells "
+        f"({within / left:.0%}) within 2 SE. The {totals[3]} that some placement brings "
+        "within 2 SE depend on where the objects are, which the lost figures showed and the "
+        "tables pin down only in part; each group below says on how many placements.",
+        "",
+    ]
+    return lines
 
 
 def load_distance_readings() -> pd.DataFrame:

@@ -17,6 +17,7 @@ from atepomdp.report.departures import (
     DEPARTURES,
     LAYOUT_CONFIDENCE,
     Departure,
+    departures_in_sum,
     distance_readings,
     load_distance_readings,
     load_distance_readings_cells,
@@ -310,6 +311,7 @@ def _fidelity_section(
     lines += ["", "### Remaining departures", ""]
     bounds, readings = load_placement_bounds(), load_distance_readings()
     placed, placed_cells = load_distance_readings_placed(), load_distance_readings_cells()
+    lines += departures_in_sum(cells, groups, bounds, placed_cells)
     for departure, mine in groups:
         lines += [f"**{departure.title}** ({len(mine)} cells: {_cell_list(mine)}).", ""]
         lines += [departure.evidence, ""]

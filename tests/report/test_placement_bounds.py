@@ -20,7 +20,12 @@ from atepomdp import layouts
 from atepomdp.experiment.grid import Configuration, configuration_seed
 from atepomdp.gridworld import manhattan
 from atepomdp.report.data import load_dissertation_tables
-from atepomdp.report.departures import load_placement_bounds, placement_bounds
+from atepomdp.report.departures import (
+    DEPARTURES,
+    departures_in_sum,
+    load_placement_bounds,
+    placement_bounds,
+)
 from atepomdp.report.fidelity import fidelity_cells
 from atepomdp.simulation import simulate
 
@@ -194,3 +199,35 @@ def test_the_report_tells_ruled_out_cells_from_open_ones() -> None:
     assert "The 1 Sample cell here had no draw: that layout is known." in text
     assert "Run on 200 placements per layout" in text
     assert placement_bounds(_cells(("4.8", "5x5c", "arranged", "collisions", 1.9)), bounds) == ""
+
+
+def test_the_sum_counts_each_departing_cell_once_by_what_the_draws_show() -> None:
+    bounds = _bounds(
+        ("5x5a", "arranged", "collisions", 0.0, 0.1, 0),  # ruled out, by every reading too
+        ("5x5b", "arranged", "thinking", 4.0, 5.0, 0),  # ruled out, not by every reading
+        ("5x5c", "arranged", "total_time", 12.0, 19.0, 13),  # some placements bring it in
+    )
+    cells = _cells(
+        ("4.6", "5x5a", "arranged", "collisions", 1.3),
+        ("4.7", "5x5b", "arranged", "thinking", 6.95),
+        ("4.8", "5x5c", "arranged", "total_time", 20.25),
+        ("4.2", "sample", "arranged", "thinking", 6.6),  # Sample's: in no group, no draw
+        ("4.6", "5x5a", "arranged", "total_time", 16.45),  # within 2 SE: not a departure
+    )
+    cells["z"] = [-6.0, -3.0, -2.5, -2.1, 1.0]
+    arranged = next(d for d in DEPARTURES if d.key == "distance-arranged")
+    groups = [(arranged, cells.iloc[:3])]
+    placed_cells = pd.DataFrame(
+        [
+            dict(order="arranged", table="4.6", metric="collisions", within=0),
+            dict(order="arranged", table="4.7", metric="thinking", within=3),
+        ]
+    )
+    lines = departures_in_sum(cells, groups, bounds, placed_cells)
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
+    assert rows[arranged.title] == f"| {arranged.title} | 3 | 2 | 1 | 1 | 0 |"
+    assert rows["Other cells"] == "| Other cells | 1 | 0 | 0 | 0 | 1 |"
+    assert rows["all"] == "| all | **4** | **2** | **1** | **1** | **1** |"
+    # two of five cells ruled out: one within 2 SE of the three left
+    assert any("leave 1 of 3 cells (33%) within 2 SE" in line for line in lines)
+    assert departures_in_sum(cells.iloc[4:], [], bounds, placed_cells) == []
