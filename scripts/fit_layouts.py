@@ -32,6 +32,8 @@ The relative likelihood of the scored placements is exp(−(χ² − χ²_best) 
 
 Run:  .venv/bin/python scripts/fit_layouts.py [--layouts 5x5a,6x6] [--out fit-layouts]
       .venv/bin/python scripts/fit_layouts.py --layouts 5x5b --enumerate --screen-teams all
+      .venv/bin/python scripts/fit_layouts.py --layouts 6x6 --candidates GRID,GRID
+        --score-seeds 0,1,2   (rescore given placements beside the shipped one)
 It writes OUT/fit.json and OUT/fit.md (candidates, scores, confidence, seconds) and
 prints the best placement of each layout; it never edits the shipped files.
 """
@@ -545,7 +547,10 @@ def fit_layout(
     shipped = Placement.of(layouts.load(name))
     screen_teams = teams.names() if args.screen_teams == "all" else args.screen_teams.split(",")
     fitting = count_fitting_5x5(theirs, len(shipped.objects)) if shipped.n_rows == 5 else None
-    if args.enumerate:
+    named = [Placement.from_grid(g.split("/")) for g in args.candidates.split(",") if g]
+    if named:
+        screened, rejected = [], 0
+    elif args.enumerate:
         if shipped.n_rows != 5:
             raise SystemExit(f"--enumerate: {name} is not 5x5 (its placements are too many)")
         pool = prose_placements(name, theirs, len(shipped.objects))
@@ -570,7 +575,7 @@ def fit_layout(
             screen_teams,
         )
     others = [s.placement for s in distinct(screened) if s.placement != shipped]
-    chosen = [shipped, *others[: args.top]]
+    chosen = [shipped, *(named or others[: args.top])]
     seeds = [int(x) for x in args.score_seeds.split(",")] if args.score_seeds else [args.seed]
     by_seed: dict[str, list[float]] = {}
     full = []
@@ -622,11 +627,15 @@ def fit_layout(
 def markdown(records: Sequence[dict[str, object]], args: argparse.Namespace) -> str:
     """The fit's report: per layout the scored candidates and the best."""
     screened = "every fitting placement that keeps the prose" if args.enumerate else "search"
+    screen = (
+        "none (the placements given, scored beside the shipped one)"
+        if args.candidates
+        else f"{args.screen_teams} ({screened}), {args.screen_episodes} episodes per configuration"
+    )
     lines = [
         "# Layout fit",
         "",
-        f"Screen: {args.screen_teams} ({screened}), "
-        f"{args.screen_episodes} episodes per configuration; "
+        f"Screen: {screen}; "
         f"score: every team, {args.episodes} episodes; seed {args.seed}"
         f"{f' (score: mean over seeds {args.score_seeds})' if args.score_seeds else ''}. "
         "χ² = Σ z² over "
@@ -686,8 +695,16 @@ def main() -> None:
         default=",".join(SCREEN_TEAMS),
         help="teams of the screen, comma-separated, or 'all' (default: random,distance)",
     )
+    parser.add_argument(
+        "--candidates",
+        default="",
+        help="score these placements (grids, rows joined by '/', comma-separated) beside "
+        "the shipped one, without a screen (one layout)",
+    )
     parser.add_argument("--out", type=Path, default=Path("fit-layouts"))
     args = parser.parse_args()
+    if args.candidates and "," in args.layouts:
+        parser.error("--candidates are placements of one layout: give one in --layouts")
     tables = load_dissertation_tables()
     rng = np.random.default_rng(args.seed)
     began = time.perf_counter()
