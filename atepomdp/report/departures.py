@@ -146,12 +146,12 @@ LAYOUT_CONFIDENCE: dict[str, str] = {
     "in three seeds, against 498 to 510 for the earlier choice and 890 to 985 for the "
     "first reconstruction. Moderate; the labels of A, C and D are not determined (swaps "
     "stay within the seeds' spread).",
-    "6x6": "the first reconstruction. A drawn placement scores better in both seeds (χ² "
-    "701 and 726 against 888) but has the same exact None mean (30.2, near the edge of "
-    "both tables' 2 SE), and this reproduction's episodes put its arranged None total "
-    "outside 2 SE. Low: the None/Human rows admit many classes.",
+    "6x6": "the first reconstruction; the best drawn placement ties with it in three seeds "
+    "(χ² 703 to 742 against 712 to 745 over 102 cells) and has the same exact None mean "
+    "(30.2, near the edge of both tables' 2 SE). Low: the None/Human rows admit many "
+    "classes.",
     "7x7": "the first reconstruction; the fit's best alternative ties with it within "
-    "the seeds' spread (1027–1081 against 1033–1084). Low.",
+    "the seeds' spread (1030–1085 against 1043–1096). Low.",
 }
 
 
