@@ -198,6 +198,17 @@ class AteModel:
             offset += len(t) + 1
         return out
 
+    def moves_left(self, b: np.ndarray) -> int:
+        """The most moves, the collect included, that a state ``b`` holds is still from its
+        trajectory's end: by then the person has collected its task, whichever it is."""
+        left = 0
+        for state in np.flatnonzero(b > 1e-12):
+            place = self.state_of(int(state))
+            if place is not None:
+                perspective, task, k = place
+                left = max(left, len(self.trajectory(perspective, task)) - k)
+        return left
+
     def task_mass(self, b: np.ndarray) -> dict[str, float]:
         """The belief ``b`` holds on each task's trajectories (from every perspective)."""
         mass = dict.fromkeys(self.tasks, 0.0)

@@ -104,3 +104,31 @@ def test_figure_traces_hold_for_the_ate_builders_model():
         b = up.update(b, "wait", z)
         sizes.append(np.count_nonzero(b))
     assert sizes == [24, 7, 4, 2, 1] and b[model.state("X", 5)] == pytest.approx(1.0)
+
+
+def test_moves_left_is_the_longest_way_any_held_state_still_has():
+    """Counted on the figure's trajectories (7 moves each, the collect included): the
+    robot that is certain of X knows when the person will have collected it."""
+    from atepomdp.ate import ate_model_from_trajectories
+    from atepomdp.behaviours import Trajectory
+    from atepomdp.gridworld import Move, step
+
+    lengths = {"X": 7, "Y": 3, "Z": 5}
+    trajectories = []
+    for task, labels in FIG_3_3.items():
+        kept = labels[: lengths[task] - 1]
+        moves = (*(Move.parse(label) for label in kept), Move.COLLECT)
+        cells = [(10, 10)]
+        for move in moves[:-1]:
+            cells.append(step(cells[-1], move, 21, 21))
+        trajectories.append(Trajectory("P", task, moves, tuple(cells)))
+    model = ate_model_from_trajectories(trajectories, "P", "D")
+    one = np.zeros(len(model.pomdp.states))
+    one[model.state("X", 4)] = 1.0
+    assert model.moves_left(one) == 3  # two moves and the collect
+    spread = np.zeros_like(one)
+    spread[[model.state("Y", 1), model.state("Z", 1), model.state("X", 6)]] = 1 / 3
+    assert model.moves_left(spread) == 4  # Z's: 5 - 1
+    done = np.zeros_like(one)
+    done[model.terminal] = 1.0
+    assert model.moves_left(done) == 0

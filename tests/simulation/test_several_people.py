@@ -89,3 +89,28 @@ def test_people_only_may_keep_an_arranged_order():
         "sample", SimulationConfig(team="none", people=2, order="arranged", episodes=4)
     )
     assert (frame.groupby("episode")["tasks"].sum() == 4).all()
+
+
+def test_the_factored_robot_starts_no_model_of_x_while_the_person_walks_to_x(monkeypatch):
+    """A person's tracker moves on to the model of the object X indicated for it; done with
+    its own task first, the robot waits until that person has collected X (on 6x6 it is
+    often done first), so no belief from X is started with the moves towards X."""
+    early: list[tuple[int, str, str]] = []
+    start = FactoredAteRobot._start
+
+    def spy(self, tracker, sight, perspective, reset):
+        walking_to = [
+            task
+            for task, who in self.world.claims.items()
+            if who == sight.name and task not in self.world.completed
+        ]
+        if not reset and walking_to == [perspective] and sight.place != perspective:
+            early.append((self.world.t, sight.name, perspective))
+        return start(self, tracker, sight, perspective, reset)
+
+    monkeypatch.setattr(FactoredAteRobot, "_start", spy)
+    frame = simulate(
+        "6x6", SimulationConfig(team="ate-d", people=2, episodes=20, seed=0, method="grid")
+    )
+    assert early == []
+    assert frame["resets"].sum() == 0 and frame["collisions"].sum() == 0

@@ -323,18 +323,11 @@ class AteRobot(BeliefRobot):
         return True
 
     def _arrival(self, view: View) -> int:
-        """The step the person collects the task D is certain of, by its belief now
-        (the latest of the states it holds; this step's move counted once)."""
+        """The step the person collects the task D is certain of, by its belief now (this
+        step's move counted once: in the belief already, or seen but not yet fed)."""
         assert self.model is not None and self.b is not None
         moved = 0 if self.seen_now or view.observation is None else 1
-        latest = 0
-        for state in np.flatnonzero(self.b > 1e-12):
-            place = self.model.state_of(int(state))
-            if place is not None:
-                perspective, task, k = place
-                left = len(self.model.trajectory(perspective, task)) - k - moved
-                latest = max(latest, left)
-        return view.t + latest
+        return view.t + self.model.moves_left(self.b) - moved
 
     def _prepare(self, view: View) -> str | None:
         """A new thinking phase starts with the model of the perspective the person is on:

@@ -8,7 +8,9 @@ moves alone; a move the belief cannot explain is a reset to the person's true
 perspective, as for the one-person robot. Certainties are shared (`exclude_certain`): a
 task one person is certain to be doing leaves the others' beliefs. When its policy
 indicates ``human_X`` for a person, X leaves the robot's list and the tracker keeps
-following that person (a new trajectory after X starts from X without a reset). Once
+following that person (a new trajectory after X starts from X without a reset); after
+doing its own task the robot starts that person's belief from X only once it counts the
+person to have collected X (`AteModel.moves_left`). Once
 every person has been indicated in this thinking phase, the robot picks the task of its
 list nearest to itself, which nobody it watched is doing, in that same step, and
 executes the indicating action in its next step (the default timing of `BeliefRobot`).
@@ -43,6 +45,7 @@ class Tracker:
     inferred: str | None = None  # the task it indicated for this person last
     indicated: bool = False  # in this thinking phase
     seen: int = 0
+    arrives: int = 0  # the step it counts this person to collect ``inferred`` in
 
 
 class FactoredAteRobot(IndicatingRobot):
@@ -74,6 +77,10 @@ class FactoredAteRobot(IndicatingRobot):
         notes = []
         for sight in view.sights:
             tracker = self.trackers.setdefault(sight.name, Tracker(self.body.place))
+            if tracker.b is None and view.t <= tracker.arrives:
+                # still on its way to the task indicated: no move of the model from there
+                notes.append(f"on its way to {tracker.inferred}")
+                continue
             notes.append(self._follow(tracker, sight))
         self._share()
         for i, sight in enumerate(view.sights):
@@ -91,6 +98,15 @@ class FactoredAteRobot(IndicatingRobot):
         self.owed_thinking = 1 if task is not None else 0
         self.note = f"{summary}; picks {task}"
         return task
+
+    def warned(self, task: str, view: View) -> None:
+        """Pick again in the warning step. The one warning may be a person still on its way
+        to the task it indicated, so each such way is counted a warning longer (starting a
+        belief late is safe, starting it early is not)."""
+        super().warned(task, view)
+        for tracker in self.trackers.values():
+            if tracker.arrives >= view.t:
+                tracker.arrives += self.world.collision_cost
 
     def _follow(self, tracker: Tracker, sight: Sight) -> str:
         """Have a belief of this person and feed it this step's move; what happened."""
@@ -192,6 +208,7 @@ class FactoredAteRobot(IndicatingRobot):
         if held_tasks(tracker.model, tracker.b) != [task]:
             self.uncertain += 1
         tracker.inferred, tracker.indicated = task, True
+        tracker.arrives = t + tracker.model.moves_left(tracker.b)
         tracker.perspective = task
         if task in self.todo:
             self.todo.remove(task)
