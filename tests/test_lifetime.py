@@ -56,6 +56,13 @@ def start_python(code: str, tmp_path: Path) -> tuple[subprocess.Popen[str], list
     return process, lines
 
 
+def reap(process: subprocess.Popen[str]) -> None:
+    """Wait for the killed process and close the pipe it printed to."""
+    process.wait(timeout=10)
+    assert process.stdout is not None
+    process.stdout.close()
+
+
 def test_sigkill_leaves_no_folder_and_no_child(tmp_path: Path) -> None:
     """A process holding a temporary folder and a child is killed with SIGKILL, which
     runs none of its code: the watcher removes the folder and kills the child."""
@@ -76,7 +83,7 @@ def test_sigkill_leaves_no_folder_and_no_child(tmp_path: Path) -> None:
     )
     assert Path(folder).is_dir() and alive(int(child))
     process.send_signal(signal.SIGKILL)
-    process.wait(timeout=10)
+    reap(process)
     assert wait_until(lambda: not Path(folder).exists()), "the folder was left"
     assert wait_until(lambda: not alive(int(child))), "the child was left running"
 
@@ -106,7 +113,7 @@ def test_pool_workers_die_with_their_parent(tmp_path: Path) -> None:
     workers = [int(p) for p in pids]
     assert workers and all(alive(p) for p in workers)
     process.send_signal(signal.SIGKILL)
-    process.wait(timeout=10)
+    reap(process)
     assert wait_until(lambda: not any(alive(p) for p in workers)), "workers were orphaned"
 
 
