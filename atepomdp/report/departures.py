@@ -18,7 +18,7 @@ from importlib import resources
 
 import pandas as pd
 
-from atepomdp.report.fidelity import WITHIN, cell_label
+from atepomdp.report.fidelity import cell_label
 
 
 @dataclass(frozen=True)
@@ -162,6 +162,10 @@ def _shipped(name: str, **options: object) -> pd.DataFrame:
         return pd.read_csv(path, comment="#", keep_default_na=False, **options)
 
 
+#: the fields that name a cell's row in the placement bounds
+BOUND_KEY = ["layout", "order", "team", "belief", "metric"]
+
+
 def load_placement_bounds() -> pd.DataFrame:
     """The robot teams' cells over placements that fit the None and Human rows, per cell
     (atepomdp/data/placement_bounds.csv, written by scripts/bound_teams.py)."""
@@ -172,10 +176,10 @@ def placement_bounds(cells: pd.DataFrame, bounds: pd.DataFrame) -> str:
     """What the robot teams do over the placements the None and Human rows allow, for
     the departing ``cells`` that were run so: those no placement brings within 2 SE (the
     rules depart, not the reconstruction) and those some placements do; "" if none."""
-    keyed = bounds.set_index(["layout", "order", "team", "belief", "metric"])
+    keyed = bounds.set_index(BOUND_KEY)
     ruled, open_, counts, known = [], [], [], 0
     for row in cells.itertuples(index=False):
-        key = (row.layout, row.order, row.team, row.belief, row.metric)
+        key = tuple(getattr(row, name) for name in BOUND_KEY)
         if key not in keyed.index:
             known += row.layout == "sample"
             continue
@@ -220,15 +224,8 @@ def _drawn_within(cells: pd.DataFrame, bounds: pd.DataFrame) -> pd.Series:
     """On how many drawn placements (``bounds``, the rows of `load_placement_bounds`)
     each of ``cells`` lies within 2 SE; -1 where none was drawn (Sample's, whose layout
     is known)."""
-    keyed = bounds.set_index(["layout", "order", "team", "belief", "metric"])["within"]
-    keys = zip(
-        cells["layout"],
-        cells["order"],
-        cells["team"],
-        cells["belief"],
-        cells["metric"],
-        strict=True,
-    )
+    keyed = bounds.set_index(BOUND_KEY)["within"]
+    keys = cells[BOUND_KEY].itertuples(index=False, name=None)
     return pd.Series(
         [int(keyed.loc[key]) if key in keyed.index else -1 for key in keys],
         index=cells.index,
@@ -255,6 +252,7 @@ def _every_reading_out(cells: pd.DataFrame, placed_cells: pd.DataFrame) -> pd.Se
 def departures_in_sum(
     cells: pd.DataFrame,
     groups: list[tuple[Departure, pd.DataFrame]],
+    rest: pd.DataFrame,
     bounds: pd.DataFrame,
     placed_cells: pd.DataFrame,
 ) -> list[str]:
@@ -262,14 +260,13 @@ def departures_in_sum(
     every placement drawn (the rules depart), within on some (the lost layout may explain
     them), or on Sample, whose layout is known; then the share within 2 SE of the cells left
     once the first kind is set aside. ``cells`` are the rows of `fidelity_cells`,
-    ``groups`` the departures with their cells; [] when no cell departs."""
-    outside = cells[cells["z"].abs() > WITHIN]
-    if outside.empty:
-        return []
+    ``groups`` the departures with their cells, ``rest`` the departing cells of no group;
+    [] when no cell departs."""
     rows = [(departure.title, mine) for departure, mine in groups]
-    rest = outside.drop(index=[i for _, mine in groups for i in mine.index])
     if not rest.empty:
         rows.append(("Other cells", rest))
+    if not rows:
+        return []
     lines = [
         "| departure | outside 2 SE | on every placement drawn | of them, for every reading "
         "of Distance | within on some placement | on Sample (layout known) |",
@@ -289,7 +286,7 @@ def departures_in_sum(
         totals = [a + b for a, b in zip(totals, counts, strict=True)]
         lines.append(f"| {title} | " + " | ".join(map(str, counts)) + " |")
     lines.append("| all | " + " | ".join(f"**{n}**" for n in totals) + " |")
-    within, left = len(cells) - len(outside), len(cells) - totals[1]
+    within, left = len(cells) - totals[0], len(cells) - totals[1]
     lines += [
         "",
         f"{totals[1]} of the {totals[0]} departing cells stay outside 2 SE on every placement "

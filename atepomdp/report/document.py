@@ -311,7 +311,8 @@ def _fidelity_section(
     lines += ["", "### Remaining departures", ""]
     bounds, readings = load_placement_bounds(), load_distance_readings()
     placed, placed_cells = load_distance_readings_placed(), load_distance_readings_cells()
-    lines += departures_in_sum(cells, groups, bounds, placed_cells)
+    rest = outside.drop(index=[i for _, mine in groups for i in mine.index])
+    lines += departures_in_sum(cells, groups, rest, bounds, placed_cells)
     for departure, mine in groups:
         lines += [f"**{departure.title}** ({len(mine)} cells: {_cell_list(mine)}).", ""]
         lines += [departure.evidence, ""]
@@ -321,7 +322,6 @@ def _fidelity_section(
             lines += [read, ""]
         if bound := placement_bounds(mine, bounds):
             lines += [bound, ""]
-    rest = outside.drop(index=[i for _, mine in groups for i in mine.index])
     if not rest.empty:
         lines += [f"**Other cells** ({len(rest)}: {_cell_list(rest)}).", "", unexplained(), ""]
     if outside.empty:

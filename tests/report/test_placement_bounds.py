@@ -223,11 +223,12 @@ def test_the_sum_counts_each_departing_cell_once_by_what_the_draws_show() -> Non
             dict(order="arranged", table="4.7", metric="thinking", within=3),
         ]
     )
-    lines = departures_in_sum(cells, groups, bounds, placed_cells)
+    rest = cells.iloc[3:4]  # Sample's departing cell belongs to no group
+    lines = departures_in_sum(cells, groups, rest, bounds, placed_cells)
     rows = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
     assert rows[arranged.title] == f"| {arranged.title} | 3 | 2 | 1 | 1 | 0 |"
     assert rows["Other cells"] == "| Other cells | 1 | 0 | 0 | 0 | 1 |"
     assert rows["all"] == "| all | **4** | **2** | **1** | **1** | **1** |"
     # two of five cells ruled out: one within 2 SE of the three left
     assert any("leave 1 of 3 cells (33%) within 2 SE" in line for line in lines)
-    assert departures_in_sum(cells.iloc[4:], [], bounds, placed_cells) == []
+    assert departures_in_sum(cells.iloc[4:], [], cells.iloc[:0], bounds, placed_cells) == []
