@@ -26,6 +26,7 @@ from atepomdp.report.fidelity import fidelity_cells
 from atepomdp.report.figures import cost_figure, fidelity_figure, total_time_figure
 from atepomdp.report.pictures import layout_pictures
 from atepomdp.report.tables import results_table, to_csv, to_latex, to_markdown
+from atepomdp.report.verdict_spread import verdict_spread
 
 if TYPE_CHECKING:
     from atepomdp.experiment.appendix_b import AppendixB
@@ -129,6 +130,7 @@ def write_report(
     inputs.fidelity_episodes = episodes if fidelity_episodes is None else fidelity_episodes
     inputs.fidelity = compared
     inputs.cells = fidelity_cells(compared, load_dissertation_tables())
+    inputs.verdict_spread = verdict_spread(compared, load_dissertation_tables(), seed=seed)
     _io.write_csv(out / "fidelity.csv", inputs.cells, _FLOATS)
     if timing is not None:
         inputs.timing = timing

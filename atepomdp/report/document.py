@@ -44,6 +44,7 @@ from atepomdp.simulation import teams
 
 if TYPE_CHECKING:
     from atepomdp.experiment.appendix_b import AppendixB
+    from atepomdp.report.verdict_spread import VerdictSpread
 
 # full team -> its per-perspective twin
 PER_PERSPECTIVE = {t.name: t.twin for t in teams.teams(lambda t: t.twin is not None)}
@@ -70,6 +71,7 @@ class ReportInputs:
     cells: pd.DataFrame | None = None  # `fidelity_cells` of those episodes
     fidelity_figure: str = ""  # the z-score heat map
     timing: pd.DataFrame | None = None  # the timing study, when it ran
+    verdict_spread: VerdictSpread | None = None  # the verdicts on reruns of the episodes
 
 
 def report_markdown(inputs: ReportInputs) -> str:
@@ -282,7 +284,7 @@ def _fidelity_section(
         f"(geometry alone): {inside_plain} of {len(plain)}. Of the {len(judged)} §4.3 "
         f"findings, the verdict on our numbers is the verdict on the dissertation's own for "
         f"**{exact}** (the same verdict and the same count of cases) and has the same kind "
-        f"(holds / partly / does not hold) for {kinds}.",
+        f"(holds / partly / does not hold) for {kinds}.{_faithful_bar(inputs.verdict_spread)}",
         "",
     ]
     for by, title in (("team", "team"), ("layout", "layout"), ("metric", "metric")):
@@ -308,6 +310,7 @@ def _fidelity_section(
     outside = cells[cells["z"].abs() > WITHIN]
     groups = _departure_groups(outside)
     lines += ["", *_differing_verdicts(found, compared, cells, outside, groups)]
+    lines += _verdict_spread_section(inputs.verdict_spread, n)
     lines += ["", "### Remaining departures", ""]
     bounds, readings = load_placement_bounds(), load_distance_readings()
     placed, placed_cells = load_distance_readings_placed(), load_distance_readings_cells()
@@ -396,6 +399,77 @@ def _differing_verdicts(
             f"{every[i]} | {theirs} |"
         )
     return [*lines, ""]
+
+
+def _faithful_bar(spread: VerdictSpread | None) -> str:
+    """The headline's second sentence: what a faithful reproduction would match."""
+    if spread is None:
+        return ""
+    faithful = spread.faithful_matches
+    return (
+        " A reproduction whose every configuration had the dissertation's own numbers "
+        f"would match {faithful.mean():.1f} of {len(spread.findings)} on average, and 10 or "
+        f"more in {np.mean(faithful >= 10):.0%} of reruns (see How sure the verdicts are)."
+    )
+
+
+def _verdict_spread_section(spread: VerdictSpread | None, episodes: int) -> list[str]:
+    """How often reruns of our episodes, and of episodes with the dissertation's numbers,
+    give each verdict: which differences are the rules' and which the episodes'."""
+    lines = ["### How sure the verdicts are", ""]
+    if spread is None:
+        return [*lines, "Not computed for this report.", ""]
+    ours, faithful = spread.ours_matches, spread.faithful_matches
+    low, high = np.percentile(faithful, [5, 95])
+    lines += [
+        "A verdict counts the cases that hold, and two verdicts match only with the same "
+        f"count, so a verdict moves with the episodes. Each configuration's episodes were "
+        f"drawn again with replacement, {spread.draws} times (`atepomdp.report."
+        f"verdict_spread`): ours as they are ({episodes} per configuration), and ours moved "
+        "and scaled to the dissertation's mean and σ of each configuration and metric, "
+        "20 drawn as it ran: a reproduction whose every configuration had the "
+        "dissertation's numbers, the episodes keeping our shape (a team's total time and "
+        "collisions stay tied as in one episode).",
+        "",
+        f"Such a faithful reproduction matches the dissertation's verdicts in "
+        f"**{faithful.mean():.1f} of {len(spread.findings)}** on average ({low:.0f} to "
+        f"{high:.0f} in 90% of reruns; 10 or more in {np.mean(faithful >= 10):.0%}), so the "
+        f"count of matching verdicts is read against that, not against "
+        f"{len(spread.findings)}. Ours match in {ours.mean():.1f} on average (10 or more in "
+        f"{np.mean(ours >= 10):.0%}).",
+        "",
+        "| finding | ours | dissertation's | reruns of ours giving ours | giving the "
+        "dissertation's | a faithful reproduction giving the dissertation's |",
+        "|---|---|---|---:|---:|---:|",
+    ]
+    for f in spread.findings:
+        lines.append(
+            f"| {f.claim} | {f.ours} | {f.theirs} | {f.ours_again:.0%} | {f.ours_theirs:.0%} "
+            f"| {f.faithful:.0%} |"
+        )
+    rules = [f for f in spread.findings if f.ours_theirs <= 0.05 and f.faithful >= 0.5]
+    luck = [f for f in spread.findings if f.faithful < 0.5]
+    lines.append("")
+    if rules:
+        lines.append(
+            f"{len(rules)} differ{'s' if len(rules) == 1 else ''} by the rules: our "
+            "episodes give the dissertation's verdict in at most 5% of reruns, a faithful "
+            "reproduction in half or more ("
+            + "; ".join(
+                f"{f.claim[:-1]}: {f.ours_theirs:.0%} against {f.faithful:.0%}" for f in rules
+            )
+            + "). The departures above say which cells make them differ."
+        )
+        lines.append("")
+    if luck:
+        lines.append(
+            f"On {len(luck)} the dissertation's own verdict comes out "
+            "in fewer than half the reruns even with its own numbers ("
+            + "; ".join(f"{f.claim[:-1]}: {f.faithful:.0%}" for f in luck)
+            + "): there the verdict is as much the draw of 20 episodes as of the rules, and a "
+            "difference proves little."
+        )
+    return lines
 
 
 def _cell_list(cells: pd.DataFrame) -> str:

@@ -8,14 +8,16 @@ findings use eq. 4.1's lines: completion time = total − c₀·collisions, slop
 collisions, with c₀ = 1 (the cost of the tables).
 
 Most findings are a rule judging one (layout, order) `At` a time (and, where it compares
-teams or beliefs, each of those there); `per_case` makes the rule the finding's test.
+teams or beliefs, each of those there); `per_case` makes the rule the finding's test. A
+test takes a summary frame, or the same `Summary` read once, for callers that test many
+findings on one frame.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeAlias
 
 import pandas as pd
 
@@ -43,11 +45,11 @@ class Case:
 
 @dataclass(frozen=True)
 class Finding:
-    """A claim of §4.3 and how to test it on a summary frame."""
+    """A claim of §4.3 and how to test it on a summary frame (or its `Summary`)."""
 
     key: str
     claim: str
-    test: Callable[[pd.DataFrame], list[Case]]
+    test: Callable[[Summarised], list[Case]]
 
 
 def verdict(cases: list[Case]) -> str:
@@ -79,6 +81,26 @@ def summary_rows(summary: pd.DataFrame) -> Rows:
 def _cases(summary: pd.DataFrame) -> list[tuple[str, str]]:
     """The (layout, order) pairs present, in first-seen order."""
     return list(dict.fromkeys(zip(summary["layout"], summary["order"], strict=True)))
+
+
+@dataclass(frozen=True)
+class Summary:
+    """A summary frame with its team rows and (layout, order) pairs read once."""
+
+    frame: pd.DataFrame
+    rows: Rows
+    cases: list[tuple[str, str]]
+
+    @classmethod
+    def of(cls, summary: Summarised) -> Summary:
+        """``summary`` read once (itself when it already is)."""
+        if isinstance(summary, Summary):
+            return summary
+        return cls(summary, summary_rows(summary), _cases(summary))
+
+
+#: what a finding's test takes: a summary frame, or the same read once
+Summarised: TypeAlias = "pd.DataFrame | Summary"
 
 
 def _line(row: dict[str, Any]) -> tuple[float, float]:
@@ -130,12 +152,12 @@ def per_case(
     """A finding's test from its rule: ``judge(at)`` at every (layout, order) present, or
     ``judge(at, part)`` for each of ``parts`` (named by their keys) there, in that order."""
 
-    def test(summary: pd.DataFrame) -> list[Case]:
+    def test(summary: Summarised) -> list[Case]:
         """The cases the rule applies to, judged."""
         cases = []
-        rows = summary_rows(summary)
-        for layout, order in _cases(summary):
-            at = At(rows, layout, order)
+        read = Summary.of(summary)
+        for layout, order in read.cases:
+            at = At(read.rows, layout, order)
             for name, part in (parts or {"": None}).items():
                 judgement = judge(at) if parts is None else judge(at, part)
                 if judgement is not None:

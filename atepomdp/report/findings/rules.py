@@ -11,6 +11,8 @@ from atepomdp.report.findings.framework import (
     Case,
     Finding,
     Judgement,
+    Summarised,
+    Summary,
     _line,
     _name,
     _overtakes,
@@ -116,21 +118,26 @@ def f_ate_d_few_collisions_arranged(at: At, belief: str) -> Judgement:
     return bool(ok), f"collisions {d['collisions']:.2f}"
 
 
-def f_random_collisions_grow(summary: pd.DataFrame) -> list[Case]:
+def f_random_collisions_grow(summary: Summarised) -> list[Case]:
     """Random collides more on the larger grids (6x6, 7x7) than on the 5×5 ones (a case
     per order, over its layouts)."""
+    read = Summary.of(summary)
+    by_order: dict[str, tuple[list[float], list[float]]] = {}
+    for layout, order in read.cases:
+        row = read.rows.get((layout, order, "random", ""))
+        large, small = by_order.setdefault(order, ([], []))
+        if row is not None:
+            (large if layout in ("6x6", "7x7") else small).append(float(row["collisions"]))
     cases = []
-    for order in dict.fromkeys(summary["order"]):
-        rnd = summary[(summary["order"] == order) & (summary["team"] == "random")]
-        large = rnd[rnd["layout"].isin(["6x6", "7x7"])]["collisions"]
-        small = rnd[~rnd["layout"].isin(["6x6", "7x7"])]["collisions"]
-        if large.empty or small.empty:
+    for order, (large, small) in by_order.items():
+        if not large or not small:
             continue
+        big, little = sum(large) / len(large), sum(small) / len(small)
         cases.append(
             Case(
                 f"{order} order",
-                large.mean() > small.mean(),
-                f"Random collisions 6x6/7x7 {large.mean():.2f} vs 5×5 {small.mean():.2f}",
+                big > little,
+                f"Random collisions 6x6/7x7 {big:.2f} vs 5×5 {little:.2f}",
             )
         )
     return cases
