@@ -458,7 +458,8 @@ def _verdict_spread_section(spread: VerdictSpread | None, episodes: int) -> list
             + "; ".join(
                 f"{f.claim[:-1]}: {f.ours_theirs:.0%} against {f.faithful:.0%}" for f in rules
             )
-            + "). The departures above say which cells make them differ."
+            + "). Why verdicts differ (above) and the departures (below) say which cells "
+            "make them differ."
         )
         lines.append("")
     if luck:
