@@ -26,6 +26,7 @@ number of processes at the usable cores.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import ctypes
 import multiprocessing
@@ -81,8 +82,16 @@ class _Registry:
         self.children: dict[int, subprocess.Popen[str] | subprocess.Popen[bytes]] = {}
         self.lock = threading.Lock()
         self.watcher_fd: int | None = None
-        self.watcher: subprocess.Popen[bytes] | None = None  # kept: never collected
+        self.watcher: subprocess.Popen[bytes] | None = None  # kept until exit
         self.watcher_failed = False
+
+    def let_watcher_outlive(self) -> None:
+        """Let go of the watcher's process handle without Popen's "still running"
+        warning: the watcher is meant to outlive this process (it cleans up after it), and
+        a handle collected while the interpreter shuts down would warn about it."""
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ResourceWarning)
+            self.watcher = None  # the last reference: Popen's finaliser runs here
 
     def announce(self, line: str) -> None:
         """Tell the watcher one line (started on first use; best effort)."""
@@ -97,6 +106,7 @@ class _Registry:
 
 
 _registry = _Registry()
+atexit.register(_registry.let_watcher_outlive)
 
 
 def _start_watcher() -> tuple[subprocess.Popen[bytes] | None, int | None]:

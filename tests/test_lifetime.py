@@ -88,6 +88,44 @@ def test_sigkill_leaves_no_folder_and_no_child(tmp_path: Path) -> None:
     assert wait_until(lambda: not alive(int(child))), "the child was left running"
 
 
+def test_the_watcher_handle_goes_at_exit_quietly_and_the_watcher_stays(tmp_path: Path) -> None:
+    """What the exit does with the watcher's handle: let it go with no "subprocess is
+    still running" ResourceWarning (the watcher is meant to outlive the process), while
+    the watcher runs on and still ends with its last writer."""
+    script = tmp_path / "child.py"
+    script.write_text(
+        textwrap.dedent(
+            f"""
+            import gc, sys, warnings
+            warnings.simplefilter("default")
+            sys.path.insert(0, {str(Path(_lifetime.__file__).parents[1])!r})
+            from atepomdp import _lifetime
+            with _lifetime.temporary_folder("lifetime-test-", dir={str(tmp_path)!r}):
+                pass
+            print(_lifetime._registry.watcher.pid, flush=True)
+            _lifetime._registry.let_watcher_outlive()
+            gc.collect()
+            print("READY", flush=True)
+            sys.stdin.readline()
+            """
+        )
+    )
+    process = subprocess.Popen(
+        [sys.executable, str(script)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert process.stdout is not None and process.stdin is not None
+    watcher = int(process.stdout.readline())
+    assert process.stdout.readline().strip() == "READY"
+    assert alive(watcher), "letting go of the handle stopped the watcher"
+    _, err = process.communicate("\n", timeout=30)
+    assert "still running" not in err and "ResourceWarning" not in err, err
+    assert wait_until(lambda: not alive(watcher)), "the watcher outlived its last writer"
+
+
 def test_pool_workers_die_with_their_parent(tmp_path: Path) -> None:
     """A parent with two busy pool workers is killed with SIGKILL: the workers end."""
     process, pids = start_python(
