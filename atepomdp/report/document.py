@@ -435,7 +435,10 @@ def _verdict_spread_section(spread: VerdictSpread | None, episodes: int) -> list
         f"**{faithful.mean():.1f} of {len(spread.findings)}** on average ({low:.0f} to "
         f"{high:.0f} in 90% of reruns; 10 or more in {np.mean(faithful >= 10):.0%}), so the "
         f"count of matching verdicts is read against that, not against "
-        f"{len(spread.findings)}. Ours match in {ours.mean():.1f} on average (10 or more in "
+        f"{len(spread.findings)}. That bar flatters: it takes the dissertation's printed "
+        "numbers for the truth, though they are a draw of 20 episodes as well; two faithful "
+        f"reruns, both drawn around the same numbers, share {spread.faithful_pairs:.1f} "
+        f"verdicts on average. Ours match in {ours.mean():.1f} on average (10 or more in "
         f"{np.mean(ours >= 10):.0%}).",
         "",
         "| finding | ours | dissertation's | reruns of ours giving ours | giving the "

@@ -14,12 +14,15 @@ how much, each drawing every configuration's episodes again with replacement:
   Human team's, eq. 4.1's line at c = 0); a metric of σ 0 on either side stays at the
   dissertation's mean.
 
-The second is the bar a faithful reproduction meets on average: no rule does better in
-expectation, so a count of matching verdicts is read against it.
+The second is the bar a faithful reproduction meets on average, and a flattering one: it
+takes the dissertation's printed numbers for the truth, though they are a draw of 20
+episodes too. Two faithful reruns, both drawn around the same numbers, share fewer
+verdicts (``faithful_pairs``: the sum over findings of each verdict's share squared).
 """
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,6 +66,7 @@ class VerdictSpread:
     draws: int
     ours_matches: np.ndarray  # per rerun of ours
     faithful_matches: np.ndarray  # per rerun with the dissertation's numbers
+    faithful_pairs: float  # verdicts two independent faithful reruns share, on average
 
 
 @dataclass(frozen=True)
@@ -175,6 +179,7 @@ def verdict_spread(
     mine = [verdict(f.test(as_run)) for f in findings]
     rng = np.random.default_rng(seed)
     again, mine_theirs, kept = (np.zeros(len(findings)) for _ in range(3))
+    seen: list[Counter[str]] = [Counter() for _ in findings]
     ours_matches, faithful_matches = np.zeros(draws, int), np.zeros(draws, int)
     for d in range(draws):
         rerun = Summary.of(ours.rerun(rng))
@@ -184,10 +189,13 @@ def verdict_spread(
         again += [a == b for a, b in zip(ran, mine, strict=True)]
         mine_theirs += [a == b for a, b in zip(ran, theirs, strict=True)]
         kept += [a == b for a, b in zip(ideal, theirs, strict=True)]
+        for counter, found in zip(seen, ideal, strict=True):
+            counter[found] += 1
         ours_matches[d] = sum(a == b for a, b in zip(ran, theirs, strict=True))
         faithful_matches[d] = sum(a == b for a, b in zip(ideal, theirs, strict=True))
     spread = [
         FindingSpread(f.claim, m, t, again[i] / draws, mine_theirs[i] / draws, kept[i] / draws)
         for i, (f, m, t) in enumerate(zip(findings, mine, theirs, strict=True))
     ]
-    return VerdictSpread(spread, draws, ours_matches, faithful_matches)
+    pairs_shared = sum((n / draws) ** 2 for counter in seen for n in counter.values())
+    return VerdictSpread(spread, draws, ours_matches, faithful_matches, pairs_shared)

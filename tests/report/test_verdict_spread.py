@@ -108,6 +108,9 @@ def test_a_faithful_rerun_draws_the_dissertations_twenty_episodes() -> None:
     (finding,) = spread.findings
     assert (finding.ours, finding.theirs) == ("does not hold", "does not hold")
     assert finding.faithful == pytest.approx(1 - 0.95**20, abs=0.08)
+    # one case, two verdicts: two faithful reruns agree with chance p² + (1 − p)²
+    p = finding.faithful
+    assert spread.faithful_pairs == pytest.approx(p**2 + (1 - p) ** 2)
     at_least_ten = 1 - sum(comb(200, j) * 0.05**j * 0.95 ** (200 - j) for j in range(10))
     assert finding.ours_theirs == pytest.approx(at_least_ten, abs=0.08)
 
