@@ -220,3 +220,50 @@ def test_d_waits_for_the_person_to_collect_the_task_it_inferred(solver_binary, t
     assert robot.resets == 0
     assert not [event for event in world.events if event[2] == "collision"]
     assert world.completed == {"B": "robot", "C": "human", "A": "human", "D": "robot"}
+
+
+def _warned_after(sample, banks, inferred: str, person_did: str | None):
+    """D on Sample in arranged order B, A, C, D, warned after picking D: it had inferred
+    ``inferred`` and taken it off its list; the person is on A from H, two moves made
+    (the second in this step), and completed ``person_did`` before (None: nothing)."""
+    from atepomdp.simulation.world import Body, View
+
+    layout, behaviours = sample
+    _, robot = make_team("ate-d", behaviours, "partial", policies=lambda v: banks[v])
+    world = World(layout, behaviours, ["B", "A", "C", "D"], arranged=True)
+    robot.begin(world, Body("robot", layout.cell_of("H"), "H"), np.random.default_rng(0))
+    human = Body("human", layout.cell_of("H"), "H")
+    if person_did is not None:
+        world.completed[person_did] = "human"
+    world.claim(human, "A")
+    robot.inferred = inferred
+    robot.todo.remove(inferred)
+    robot.todo.remove("D")
+    to_a = behaviours.of("H", "A").moves
+    start = layout.cell_of("H")
+    view = View(3, world, robot.body, to_a[1].label, start, start, "H", 1)
+    robot.warned("D", view)
+    return robot, behaviours
+
+
+def test_d_warned_after_a_wrong_inference_reinitialises_the_correct_model(sample, banks):
+    """A warning after D inferred C, which the person neither did nor does: the task goes
+    back on its list and D thinks again with the model of the person's true perspective
+    (a reset) from the person's two moves, picking nothing blind (dissertation §4.1.2: the
+    warning "will re-initialise the correct model if the previous intention was
+    incorrect")."""
+    robot, behaviours = _warned_after(sample, banks, inferred="C", person_did=None)
+    assert robot.resets == 1 and not robot.repick and "C" in robot.todo
+    assert robot.perspective == "H"
+    seen = behaviours.of("H", "A").moves[:2]
+    agree = {t for t in "ABCD" if behaviours.of("H", t).moves[:2] == seen}
+    mass = robot.task_belief()
+    assert {t for t, m in mass.items() if m > 0} == agree
+    assert all(m == pytest.approx(1 / len(agree)) for t, m in mass.items() if t in agree)
+
+
+def test_d_warned_after_a_right_inference_picks_again(sample, banks):
+    """The person did the task D inferred (it collided for another reason): no reset, and
+    it picks again in the warning step as before."""
+    robot, _ = _warned_after(sample, banks, inferred="B", person_did="B")
+    assert robot.resets == 0 and robot.repick and "B" not in robot.todo

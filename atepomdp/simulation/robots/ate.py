@@ -8,8 +8,10 @@ leaves its list and it picks a task itself in the same step: the nearest in rand
 the next after X in arranged order), S's ``assist_X`` is the task X it does itself, the
 person's being the most likely task of its belief. An observation its belief cannot
 explain is a *reset*. After a collision it picks again (nearest / next in order) in the
-warning step. With ``location_observations`` its models observe (move, cell) and so does
-it (``left_r2c1``); the bank's models must agree (SimulationError otherwise).
+warning step; D, warned after inferring a task the person neither did nor does,
+re-initialises the model of the person's true perspective instead (a reset). With
+``location_observations`` its models observe (move, cell) and so does it (``left_r2c1``);
+the bank's models must agree (SimulationError otherwise).
 
 They differ in how a thinking phase starts, and so in where their models come from:
 
@@ -310,10 +312,37 @@ class AteRobot(BeliefRobot):
         self.person_arrives = 0  # the step D counts the person to collect its task X in
 
     def warned(self, task: str, view: View) -> None:
-        """The person warns before it goes on: its way to X takes that much longer."""
+        """The person warns before it goes on: its way to X takes that much longer. D,
+        warned after inferring a task the person neither did nor does, re-initialises
+        the correct model instead of picking again (dissertation §4.1.2: a warning "will
+        re-initialise the correct model if the previous intention was incorrect")."""
         super().warned(task, view)
         if self.person_arrives >= view.t:
             self.person_arrives += self.world.collision_cost
+        if self.variant == "D" and self.inferred is not None and self._misread():
+            self._reinitialise(view, self.inferred)
+
+    def _misread(self) -> bool:
+        """Whether the task it inferred last is one the person neither did nor does."""
+        assert self.inferred is not None
+        world = self.world
+        by = world.completed.get(self.inferred, world.claims.get(self.inferred))
+        return by is None or by == self.name
+
+    def _reinitialise(self, view: View, wrong: str) -> None:
+        """The wrongly inferred task back on its list, and the model of the person's true
+        perspective over every task it has not done itself (a reset): it thinks again
+        from the person's progress in the warning step, with no pick made blind."""
+        if wrong not in self.todo and wrong not in self.world.completed:
+            self.todo.append(wrong)
+        self.resets += 1
+        self.repick = False
+        self.person_arrives = 0
+        self.inferred = None
+        if not self._initialise(view, view.person_place, reset=True):
+            self.b = None
+        elif self.observed(view) is not None:  # this step's move, made before the warning
+            self._observe_after_reset(view, "re-initialised, saw", "re-initialised: no fit")
 
     def _waits(self, view: View) -> bool:
         """D with no belief yet, while the person is still on its way to X."""
