@@ -335,14 +335,10 @@ class AteRobot(BeliefRobot):
         from the person's progress in the warning step, with no pick made blind."""
         if wrong not in self.todo and wrong not in self.world.completed:
             self.todo.append(wrong)
-        self.resets += 1
         self.repick = False
         self.person_arrives = 0
         self.inferred = None
-        if not self._initialise(view, view.person_place, reset=True):
-            self.b = None
-        elif self.observed(view) is not None:  # this step's move, made before the warning
-            self._observe_after_reset(view, "re-initialised, saw", "re-initialised: no fit")
+        self._reset_to_person(view)
 
     def _waits(self, view: View) -> bool:
         """D with no belief yet, while the person is still on its way to X."""
@@ -427,13 +423,18 @@ class AteRobot(BeliefRobot):
 
     def _impossible(self, view: View) -> None:
         """The person is not where the model assumes: reset to its true perspective."""
+        self._reset_to_person(view)
+
+    def _reset_to_person(self, view: View) -> None:
+        """A reset: the model of the person's true perspective over every task it has not
+        done itself, fed this step's move when the person made one."""
         self.resets += 1
         place = view.person_place
-        if self._initialise(view, place, reset=True):
+        if not self._initialise(view, place, reset=True):
+            self.note = f"reset to {place}: no model fits; waits"
+        elif self.observed(view) is not None:
             fits_no = f"reset to {place}: {self.observed(view)} fits no trajectory"
             self._observe_after_reset(view, f"reset to {self.perspective}, saw", fits_no)
-        else:
-            self.note = f"reset to {place}: no model fits; waits"
 
 
 class FullAteRobot(BeliefRobot):
