@@ -129,8 +129,9 @@ def write_report(
     compared = results if fidelity is None else fidelity
     inputs.fidelity_episodes = episodes if fidelity_episodes is None else fidelity_episodes
     inputs.fidelity = compared
-    inputs.cells = fidelity_cells(compared, load_dissertation_tables())
-    inputs.verdict_spread = verdict_spread(compared, load_dissertation_tables(), seed=seed)
+    dissertation = load_dissertation_tables()
+    inputs.cells = fidelity_cells(compared, dissertation)
+    inputs.verdict_spread = verdict_spread(compared, dissertation, seed=seed)
     _io.write_csv(out / "fidelity.csv", inputs.cells, _FLOATS)
     if timing is not None:
         inputs.timing = timing

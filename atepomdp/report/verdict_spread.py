@@ -29,10 +29,10 @@ import numpy as np
 import pandas as pd
 
 from atepomdp.experiment.sweep import team_episodes
-from atepomdp.report.fidelity import DISSERTATION_EPISODES
+from atepomdp.report.fidelity import DISSERTATION_EPISODES, finding_cases
 from atepomdp.report.findings import FINDINGS, Finding, verdict
 from atepomdp.report.findings.framework import Summary
-from atepomdp.report.summaries import SUMMARY_KEYS, summarise_dissertation
+from atepomdp.report.summaries import SUMMARY_KEYS
 
 #: reruns per resampling in the report
 DRAWS = 200
@@ -71,10 +71,21 @@ class VerdictSpread:
 
 @dataclass(frozen=True)
 class _Episodes:
-    """Each configuration's episodes as one (episodes × metric) array, in `METRICS` order."""
+    """Each configuration's episodes, padded into one (configuration × episode × metric)
+    array in `METRICS` order, with each configuration's count."""
 
     keys: list[tuple[str, str, str, str]]
-    values: list[np.ndarray]
+    padded: np.ndarray
+    counts: np.ndarray
+
+    @classmethod
+    def stacked(cls, keys: list[tuple[str, str, str, str]], values: list[np.ndarray]) -> _Episodes:
+        """The per-configuration arrays ``values`` padded once, for every rerun."""
+        counts = np.array([len(v) for v in values], dtype=int)
+        padded = np.zeros((len(values), counts.max(initial=1), len(METRICS)))
+        for c, episodes in enumerate(values):
+            padded[c, : len(episodes)] = episodes
+        return cls(keys, padded, counts)
 
     @classmethod
     def of(cls, results: pd.DataFrame) -> _Episodes:
@@ -90,7 +101,7 @@ class _Episodes:
         for key, group in merged.groupby(SUMMARY_KEYS, sort=False):
             keys.append(tuple(str(k) for k in key))
             values.append(group[list(METRICS)].to_numpy(dtype=float))
-        return cls(keys, values)  # type: ignore[arg-type]
+        return cls.stacked(keys, values)  # type: ignore[arg-type]
 
     def moved_to(self, tables: pd.DataFrame) -> _Episodes:
         """These episodes moved and scaled to the dissertation's mean and σ of each
@@ -102,9 +113,10 @@ class _Episodes:
         mean_of = means.set_index(index)["value"].to_dict()
         sd_of = sds.set_index(index)["value"].to_dict()
         keys, values = [], []
-        for key, episodes in zip(self.keys, self.values, strict=True):
+        for key, padded, count in zip(self.keys, self.padded, self.counts, strict=True):
             if (*key, "", "total_time") not in mean_of:
                 continue
+            episodes = padded[:count]
             moved = episodes.copy()
             for j, (metric, teammate) in enumerate(METRICS.values()):
                 mean = mean_of.get((*key, teammate, metric), np.nan)
@@ -117,22 +129,15 @@ class _Episodes:
                 moved[:, j] = float(mean) + (column - column.mean()) * scale
             keys.append(key)
             values.append(moved)
-        return _Episodes(keys, values)
+        return _Episodes.stacked(keys, values)
 
-    def rerun(self, rng: np.random.Generator | None, size: int | None = None) -> pd.DataFrame:
+    def rerun(self, rng: np.random.Generator, size: int | None = None) -> pd.DataFrame:
         """One rerun: ``size`` episodes (default: as many as each has) drawn with
-        replacement per configuration, summarised as `summarise_results` does; with no
-        ``rng`` the episodes as they are."""
-        counts = np.array([len(v) for v in self.values])
+        replacement per configuration, summarised as `summarise_results` does."""
+        counts = self.counts
         sizes = counts if size is None else np.full(len(counts), size)
-        padded = np.zeros((len(counts), counts.max(initial=1), len(METRICS)))
-        for c, episodes in enumerate(self.values):
-            padded[c, : len(episodes)] = episodes
-        if rng is None:
-            picked = np.broadcast_to(np.arange(padded.shape[1]), padded.shape[:2])
-        else:
-            picked = (rng.random((len(counts), sizes.max(initial=1))) * counts[:, None]).astype(int)
-        drawn = padded[np.arange(len(counts))[:, None], picked]
+        picked = (rng.random((len(counts), sizes.max(initial=1))) * counts[:, None]).astype(int)
+        drawn = self.padded[np.arange(len(counts))[:, None], picked]
         used = (np.arange(picked.shape[1]) < sizes[:, None])[:, :, None]
         means = np.where(used, drawn, 0.0).sum(axis=1) / sizes[:, None]
         squares = np.where(used, drawn[:, :, :1] ** 2, 0.0).sum(axis=1)[:, 0] / sizes
@@ -168,15 +173,9 @@ def verdict_spread(
     """
     ours = _Episodes.of(results)
     faithful = ours.moved_to(tables)
-    pairs = {(key[0], key[1]) for key in ours.keys}
-    theirs_summary = summarise_dissertation(tables)
-    keep = [
-        (lay, order) in pairs
-        for lay, order in zip(theirs_summary["layout"], theirs_summary["order"], strict=True)
-    ]
-    theirs = [verdict(f.test(theirs_summary[keep])) for f in findings]
-    as_run = Summary.of(ours.rerun(None))
-    mine = [verdict(f.test(as_run)) for f in findings]
+    as_run = {f.key: (verdict(a), verdict(b)) for f, a, b in finding_cases(results, tables)}
+    mine = [as_run[f.key][0] for f in findings]
+    theirs = [as_run[f.key][1] for f in findings]
     rng = np.random.default_rng(seed)
     again, mine_theirs, kept = (np.zeros(len(findings)) for _ in range(3))
     seen: list[Counter[str]] = [Counter() for _ in findings]
