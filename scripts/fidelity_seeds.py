@@ -6,9 +6,11 @@ several seeds, per layout, for the shipped layouts, and, with ``--draws OUT``, f
 placements of scripts/bound_teams.py's run under OUT that brought the most of their
 robot cells within 2 SE there (``--top`` per layout). A placement picked for its count in
 one run is partly picked for that run's noise; on fresh seeds it shows what it gives.
+With ``--ship`` the counts go to atepomdp/data/fidelity_seeds.csv, from which the report
+says how far the headline could move with the seed and the placements.
 
 Run:  .venv/bin/python scripts/fidelity_seeds.py [--seeds 0-9] [--layouts ...]
-      [--draws team-bounds --top 3] [--out fidelity-seeds.md]
+      [--draws team-bounds --top 3] [--out fidelity-seeds.md] [--ship]
 Each placement and seed simulates every team with the reproduction's episodes and seeds
 (ATE models by the grid method, through the solver cache): about 3 s per layout and
 seed once the models are solved.
@@ -34,6 +36,9 @@ from atepomdp.simulation import teams
 
 #: the reproduction's episodes per configuration (the dissertation's)
 EPISODES = 20
+
+#: the counts the report reads (``--ship``)
+SHIPPED = Path(__file__).resolve().parents[1] / "atepomdp" / "data" / "fidelity_seeds.csv"
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -80,12 +85,16 @@ def main() -> None:
     parser.add_argument("--draws", type=Path, help="a scripts/bound_teams.py output folder")
     parser.add_argument("--top", type=int, default=3, help="drawn placements per layout")
     parser.add_argument("--out", type=Path, default=Path("fidelity-seeds.md"))
+    parser.add_argument(
+        "--ship", action="store_true", help="write the counts to atepomdp/data for the report"
+    )
     args = parser.parse_args()
     seeds, tables = parse_seeds(args.seeds), load_dissertation_tables()
     began = time.perf_counter()
     header = "| layout | placement | " + " | ".join(f"seed {s}" for s in seeds) + " | median |"
     lines = [header, "|---|---|" + "---:|" * (len(seeds) + 1)]
     totals = [0] * len(seeds)
+    records = []
     for name in args.layouts.split(","):
         shipped = Placement.of(layouts.load(name))
         rows = [(f"`{shipped.text()}` (shipped)", shipped)]
@@ -95,7 +104,18 @@ def main() -> None:
                 rows.append((label, Placement.from_grid(grid.split("/"))))
         for label, placement in rows:
             counts = within_by_seed(placement, name, seeds, tables)
-            if label.endswith("(shipped)"):
+            shipped_row = label.endswith("(shipped)")
+            records += [
+                {
+                    "layout": name,
+                    "placement": placement.text(),
+                    "shipped": shipped_row,
+                    "seed": seed,
+                    "within": count,
+                }
+                for seed, count in zip(seeds, counts, strict=True)
+            ]
+            if shipped_row:
                 totals = [a + b for a, b in zip(totals, counts, strict=True)]
             cells = " | ".join(map(str, counts))
             lines.append(f"| {name} | {label} | {cells} | {statistics.median(counts):g} |")
@@ -107,6 +127,14 @@ def main() -> None:
     )
     text = "\n".join(lines) + "\n"
     write_text(args.out, text)
+    if args.ship:
+        header = (
+            "# Fidelity cells within 2 SE per layout, placement and seed, at the "
+            f"reproduction's {EPISODES} episodes:\n"
+            f"# scripts/fidelity_seeds.py --seeds {args.seeds} --draws DRAWS --top {args.top} "
+            "--ship (DRAWS: a scripts/bound_teams.py run)\n"
+        )
+        write_text(SHIPPED, header + pd.DataFrame(records).to_csv(index=False))
     print(lines[-1])
     print(f"wrote {args.out} in {time.perf_counter() - began:.0f} s")
 

@@ -12,6 +12,7 @@ scripts/distance_readings.py).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
@@ -299,6 +300,47 @@ def departures_in_sum(
         "",
     ]
     return lines
+
+
+def load_fidelity_seeds() -> pd.DataFrame:
+    """The fidelity cells within 2 SE per layout, placement and seed, for the shipped
+    layouts and the drawn placements that brought most robot cells within 2 SE
+    (atepomdp/data/fidelity_seeds.csv, written by scripts/fidelity_seeds.py)."""
+    return _shipped("fidelity_seeds.csv")
+
+
+#: the share of cells within 2 SE that the reproduction is held to
+HEADLINE_BAR = 0.8
+
+
+def headline_over_placements(cells: pd.DataFrame, seeds: pd.DataFrame) -> list[str]:
+    """How far the count of cells within 2 SE moves with the seed and with the placements
+    tried (``seeds``, the rows of `load_fidelity_seeds`), so a headline below the bar is
+    read against what the placements could give; [] unless ``cells`` (the rows of
+    `fidelity_cells`) are of the layouts counted there."""
+    if seeds.empty or set(seeds["layout"]) != set(cells["layout"]):
+        return []
+    shipped = seeds[seeds["shipped"]].groupby("seed")["within"].sum()
+    per_placement = seeds.groupby(["layout", "placement"])["within"].median()
+    best = per_placement.groupby(level="layout").max().sum()
+    drawn = int(seeds[~seeds["shipped"]].groupby("layout")["placement"].nunique().max())
+    bar = math.ceil(HEADLINE_BAR * len(cells) - 1e-9)
+    first, last = int(shipped.index.min()), int(shipped.index.max())
+    verdict = (
+        f"so no choice among the placements tried reaches {bar} under these rules"
+        if best < bar and shipped.max() < bar
+        else f"so some choice among the placements tried reaches {bar}"
+    )
+    return [
+        f"Not all at once. Over seeds {first} to {last}, at the reproduction's 20 episodes, "
+        f"the shipped layouts bring a median of {shipped.median():g} of {len(cells)} cells "
+        f"within 2 SE ({shipped.min()} to {shipped.max()}; {HEADLINE_BAR:.0%} is {bar}). "
+        f"Taking for each layout whichever of the shipped placement and the {drawn} drawn "
+        "ones that brought most of its robot cells within 2 SE in the draw does best over "
+        f"those seeds (a choice flattered by the same seeds) gives {best:g}, {verdict} "
+        "(`scripts/fidelity_seeds.py`; docs/layouts.md, section 6).",
+        "",
+    ]
 
 
 def load_distance_readings() -> pd.DataFrame:

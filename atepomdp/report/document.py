@@ -19,9 +19,11 @@ from atepomdp.report.departures import (
     Departure,
     departures_in_sum,
     distance_readings,
+    headline_over_placements,
     load_distance_readings,
     load_distance_readings_cells,
     load_distance_readings_placed,
+    load_fidelity_seeds,
     load_placement_bounds,
     placement_bounds,
     timing_finding,
@@ -316,6 +318,8 @@ def _fidelity_section(
     placed, placed_cells = load_distance_readings_placed(), load_distance_readings_cells()
     rest = outside.drop(index=[i for _, mine in groups for i in mine.index])
     lines += departures_in_sum(cells, groups, rest, bounds, placed_cells)
+    if not outside.empty:
+        lines += headline_over_placements(cells, load_fidelity_seeds())
     for departure, mine in groups:
         lines += [f"**{departure.title}** ({len(mine)} cells: {_cell_list(mine)}).", ""]
         lines += [departure.evidence, ""]
