@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -65,12 +66,29 @@ def start(args: list[str], root: Path) -> subprocess.Popen[str]:
     )
 
 
-def assert_nothing_left(root: Path, within: float = 20.0) -> None:
-    """Within ``within`` seconds no process runs in ``root`` and TMPDIR is empty."""
+#: the name of the file CPython's first ``tempfile.gettempdir()`` opens in each candidate
+#: folder to probe it (8 characters of its alphabet), writes ``blat`` to and unlinks: a
+#: process killed between the open and the unlink leaves it (the program under SIGKILL,
+#: or a pool worker its SIGTERM ends at once), and no handler can run then
+PROBE = re.compile(r"[a-z0-9_]{8}")
+
+
+def _probe_of_python(path: Path) -> bool:
+    """Whether ``path`` is what a SIGKILL leaves of CPython's tempdir probe."""
+    return bool(PROBE.fullmatch(path.name)) and path.is_file() and path.stat().st_size <= 4
+
+
+def assert_nothing_left(root: Path, within: float = 20.0, killed: bool = False) -> None:
+    """Within ``within`` seconds no process runs in ``root`` and TMPDIR is empty (after a
+    run was ``killed``, but for CPython's own tempdir probe, which is then removed)."""
     deadline = time.monotonic() + within
     while True:
         running, left = processes_under(root), sorted(os.listdir(root / "tmp"))
+        probes = [n for n in left if killed and _probe_of_python(root / "tmp" / n)]
+        left = [n for n in left if n not in probes]
         if not running and not left:
+            for name in probes:
+                (root / "tmp" / name).unlink()
             return
         if time.monotonic() > deadline:
             pytest.fail(f"left behind: processes {running}, temporary files {left}")
@@ -120,7 +138,7 @@ def test_killing_reproduce_at_random_points(tmp_path: Path) -> None:
         _, err = run.communicate(timeout=60)
         assert run.returncode in (0, EXPECTED[sig]), (sig, err)
         assert "Traceback" not in err, err
-        assert_nothing_left(tmp_path)
+        assert_nothing_left(tmp_path, killed=run.returncode != 0)
     run = start([*args, "--out", str(out)], tmp_path)
     _, err = run.communicate(timeout=300)
     assert run.returncode == 0, err
