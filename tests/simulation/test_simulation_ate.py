@@ -267,3 +267,57 @@ def test_d_warned_after_a_right_inference_picks_again(sample, banks):
     it picks again in the warning step as before."""
     robot, _ = _warned_after(sample, banks, inferred="B", person_did="B")
     assert robot.resets == 0 and robot.repick and "B" not in robot.todo
+
+
+def _crowd_warned_after(sample, banks, inferred: str):
+    """The several-people D robot on Sample, warned after picking D: it had inferred
+    ``inferred`` for the human and A for person2 (both off its list); person2 walks to A,
+    the human is on B from H, two moves made (the second in this step)."""
+    from atepomdp.simulation.robots import FactoredAteRobot
+    from atepomdp.simulation.robots.factored import Tracker
+    from atepomdp.simulation.world import Body, Sight, View
+
+    layout, behaviours = sample
+    robot = FactoredAteRobot("robot", banks["D"], "partial")
+    world = World(layout, behaviours, ["A", "B", "C", "D"], arranged=False)
+    start = layout.cell_of("H")
+    robot.begin(world, Body("robot", start, "H"), np.random.default_rng(0))
+    world.claim(Body("human", start, "H"), "B")
+    world.claim(Body("person2", start, "H"), "A")
+    for task in (inferred, "A", "D"):
+        if task in robot.todo:
+            robot.todo.remove(task)
+    robot.trackers = {
+        "human": Tracker("H", inferred=inferred),
+        "person2": Tracker("H", inferred="A"),
+    }
+    to_b = behaviours.of("H", "B").moves
+    sights = (
+        Sight("human", to_b[1].label, start, start, "H", 1),
+        Sight("person2", None, start, start, "H", 0),
+    )
+    robot.warned("D", View(3, world, robot.body, to_b[1].label, start, start, "H", 1, sights))
+    return robot, behaviours
+
+
+def test_the_crowd_robot_warned_after_a_wrong_inference_reinitialises_that_person(sample, banks):
+    """Inferred C for the human, who walks to B: C goes back on its list, the human's
+    belief restarts from its true perspective with its two moves, and the robot thinks
+    again; person2's rightly inferred A is left as it was."""
+    robot, behaviours = _crowd_warned_after(sample, banks, inferred="C")
+    assert robot.resets == 1 and not robot.repick
+    assert "C" in robot.todo and "A" not in robot.todo
+    human, other = robot.trackers["human"], robot.trackers["person2"]
+    assert human.inferred is None and human.perspective == "H" and human.b is not None
+    assert other.inferred == "A" and other.b is None
+    seen = behaviours.of("H", "B").moves[:2]
+    agree = {t for t in "ABCD" if behaviours.of("H", t).moves[:2] == seen}
+    assert human.model is not None
+    mass = human.model.task_mass(human.b)
+    assert {t for t, m in mass.items() if m > 1e-12} == agree
+    assert all(m == pytest.approx(1 / len(agree)) for t, m in mass.items() if t in agree)
+
+
+def test_the_crowd_robot_warned_after_right_inferences_picks_again(sample, banks):
+    robot, _ = _crowd_warned_after(sample, banks, inferred="B")
+    assert robot.resets == 0 and robot.repick and "B" not in robot.todo

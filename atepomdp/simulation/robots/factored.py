@@ -14,7 +14,9 @@ person to have collected X (`AteModel.moves_left`). Once
 every person has been indicated in this thinking phase, the robot picks the task of its
 list nearest to itself, which nobody it watched is doing, in that same step, and
 executes the indicating action in its next step (the default timing of `BeliefRobot`).
-After a collision it picks again in the warning step.
+After a collision it picks again in the warning step, unless it had inferred for some
+person a task that person neither did nor does: then, as the one-person robot, it
+re-initialises the correct model (that person's true perspective) and thinks again.
 """
 
 from __future__ import annotations
@@ -102,11 +104,43 @@ class FactoredAteRobot(IndicatingRobot):
     def warned(self, task: str, view: View) -> None:
         """Pick again in the warning step. The one warning may be a person still on its way
         to the task it indicated, so each such way is counted a warning longer (starting a
-        belief late is safe, starting it early is not)."""
+        belief late is safe, starting it early is not). A person it inferred a task for
+        that the person neither did nor does gets the correct model instead, and the robot
+        thinks again (dissertation §4.1.2: a warning "will re-initialise the correct model
+        if the previous intention was incorrect")."""
         super().warned(task, view)
         for tracker in self.trackers.values():
             if tracker.arrives >= view.t:
                 tracker.arrives += self.world.collision_cost
+        for sight in view.sights:
+            followed = self.trackers.get(sight.name)
+            if followed is not None and self._misread(followed, sight.name):
+                self._reinitialise(followed, sight)
+
+    def _misread(self, tracker: Tracker, person: str) -> bool:
+        """Whether the task it inferred for ``person`` last is one that person neither did
+        nor does."""
+        if tracker.inferred is None:
+            return False
+        world = self.world
+        return world.completed.get(tracker.inferred, world.claims.get(tracker.inferred)) != person
+
+    def _reinitialise(self, tracker: Tracker, sight: Sight) -> None:
+        """The wrongly inferred task back on its list unless somebody did it, and that
+        person's belief reset to its true perspective, fed this step's move: no pick made
+        blind, every person to be indicated again."""
+        wrong = tracker.inferred
+        assert wrong is not None
+        world = self.world
+        if wrong not in self.todo and wrong not in world.completed and wrong not in world.claims:
+            self.todo.append(wrong)
+        self.repick = False
+        tracker.inferred, tracker.indicated, tracker.arrives = None, False, 0
+        self.resets += 1
+        if not self._start(tracker, sight, sight.place, True):
+            self.note = f"reset {sight.name} to {sight.place}: no model fits"
+        elif sight.observation is not None and not self._observe(tracker, sight):
+            self.note = f"reset {sight.name} to {sight.place}: {sight.observation} fits nothing"
 
     def _follow(self, tracker: Tracker, sight: Sight) -> str:
         """Have a belief of this person and feed it this step's move; what happened."""
