@@ -4,13 +4,14 @@ The report's headline counts the cells within 2 SE of the dissertation's with 20
 per configuration and one seed: a draw, not a fixed number. This script counts them over
 several seeds, per layout, for the shipped layouts, and, with ``--draws OUT``, for the
 placements of scripts/bound_teams.py's run under OUT that brought the most of their
-robot cells within 2 SE there (``--top`` per layout). A placement picked for its count in
+robot cells within 2 SE there (``--top`` per layout; that run draws them without the
+text's hints, so each is marked with whether it keeps them). A placement picked for its count in
 one run is partly picked for that run's noise; on fresh seeds it shows what it gives.
 With ``--ship`` the counts go to atepomdp/data/fidelity_seeds.csv, from which the report
 says how far the headline could move with the seed and the placements.
 
 Run:  .venv/bin/python scripts/fidelity_seeds.py [--seeds 0-9] [--layouts ...]
-      [--draws team-bounds --top 3] [--out fidelity-seeds.md] [--ship]
+      [--draws team-bounds --top 3] [--jobs 2] [--out fidelity-seeds.md] [--ship]
 Each placement and seed simulates every team with the reproduction's episodes and seeds
 (ATE models by the grid method, through the solver cache): about 3 s per layout and
 seed once the models are solved.
@@ -25,10 +26,11 @@ from pathlib import Path
 
 import pandas as pd
 from bound_teams import load_runs
-from fit_layouts import Placement, simulate_teams
+from fit_layouts import Placement, keeps_prose, simulate_teams
 
 from atepomdp import layouts
 from atepomdp._io import write_text
+from atepomdp._lifetime import worker_pool
 from atepomdp.experiment.grid import Configuration, configuration_seed
 from atepomdp.report.data import load_dissertation_tables
 from atepomdp.report.fidelity import WITHIN, fidelity_cells
@@ -84,6 +86,7 @@ def main() -> None:
     parser.add_argument("--layouts", default=",".join(layouts.CHAPTER_4))
     parser.add_argument("--draws", type=Path, help="a scripts/bound_teams.py output folder")
     parser.add_argument("--top", type=int, default=3, help="drawn placements per layout")
+    parser.add_argument("--jobs", type=int, default=1, help="placements counted at once")
     parser.add_argument("--out", type=Path, default=Path("fidelity-seeds.md"))
     parser.add_argument(
         "--ship", action="store_true", help="write the counts to atepomdp/data for the report"
@@ -91,25 +94,33 @@ def main() -> None:
     args = parser.parse_args()
     seeds, tables = parse_seeds(args.seeds), load_dissertation_tables()
     began = time.perf_counter()
+    rows = []  # (layout, label, placement, shipped)
+    for name in args.layouts.split(","):
+        shipped = Placement.of(layouts.load(name))
+        rows.append((name, f"`{shipped.text()}` (shipped)", shipped, True))
+        if args.draws is not None and name != "sample":
+            for grid, inside in best_drawn(args.draws, name, args.top):
+                label = f"`{grid}` (drawn; {inside} robot cells within there)"
+                rows.append((name, label, Placement.from_grid(grid.split("/")), False))
     header = "| layout | placement | " + " | ".join(f"seed {s}" for s in seeds) + " | median |"
     lines = [header, "|---|---|" + "---:|" * (len(seeds) + 1)]
     totals = [0] * len(seeds)
     records = []
-    for name in args.layouts.split(","):
-        shipped = Placement.of(layouts.load(name))
-        rows = [(f"`{shipped.text()}` (shipped)", shipped)]
-        if args.draws is not None and name != "sample":
-            for grid, inside in best_drawn(args.draws, name, args.top):
-                label = f"`{grid}` (drawn; {inside} robot cells within there)"
-                rows.append((label, Placement.from_grid(grid.split("/"))))
-        for label, placement in rows:
-            counts = within_by_seed(placement, name, seeds, tables)
-            shipped_row = label.endswith("(shipped)")
+    with worker_pool(args.jobs) as pool:
+        counted = pool.map(
+            within_by_seed,
+            [placement for _, _, placement, _ in rows],
+            [name for name, _, _, _ in rows],
+            [seeds] * len(rows),
+            [tables] * len(rows),
+        )
+        for (name, label, placement, shipped_row), counts in zip(rows, counted, strict=True):
             records += [
                 {
                     "layout": name,
                     "placement": placement.text(),
                     "shipped": shipped_row,
+                    "keeps_prose": keeps_prose(placement, name),
                     "seed": seed,
                     "within": count,
                 }

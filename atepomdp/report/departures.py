@@ -316,31 +316,46 @@ HEADLINE_BAR = 0.8
 def headline_over_placements(cells: pd.DataFrame, seeds: pd.DataFrame) -> list[str]:
     """How far the count of cells within 2 SE moves with the seed and with the placements
     tried (``seeds``, the rows of `load_fidelity_seeds`), so a headline below the bar is
-    read against what the placements could give; [] unless ``cells`` (the rows of
-    `fidelity_cells`) are of the layouts counted there."""
+    read against what the placements could give, those that keep what the text says of
+    the layouts apart; [] unless ``cells`` (the rows of `fidelity_cells`) are of the
+    layouts counted there."""
     if seeds.empty or set(seeds["layout"]) != set(cells["layout"]):
         return []
     shipped = seeds[seeds["shipped"]].groupby("seed")["within"].sum()
-    per_placement = seeds.groupby(["layout", "placement"])["within"].median()
-    best = per_placement.groupby(level="layout").max().sum()
+    medians = seeds.groupby(["layout", "placement", "keeps_prose"])["within"].median()
+    medians = medians.reset_index()
+    best_any = medians.groupby("layout")["within"].max()
+    best_text = medians[medians["keeps_prose"]].groupby("layout")["within"].max()
+    best_text = best_text.reindex(best_any.index, fill_value=0)
     drawn = int(seeds[~seeds["shipped"]].groupby("layout")["placement"].nunique().max())
     bar = math.ceil(HEADLINE_BAR * len(cells) - 1e-9)
     first, last = int(shipped.index.min()), int(shipped.index.max())
-    verdict = (
-        f"so no choice among the placements tried reaches {bar} under these rules"
-        if best < bar and shipped.max() < bar
-        else f"so some choice among the placements tried reaches {bar}"
-    )
-    return [
+    text = [
         f"Not all at once. Over seeds {first} to {last}, at the reproduction's 20 episodes, "
         f"the shipped layouts bring a median of {shipped.median():g} of {len(cells)} cells "
         f"within 2 SE ({shipped.min()} to {shipped.max()}; {HEADLINE_BAR:.0%} is {bar}). "
-        f"Taking for each layout whichever of the shipped placement and the {drawn} drawn "
-        "ones that brought most of its robot cells within 2 SE in the draw does best over "
-        f"those seeds (a choice flattered by the same seeds) gives {best:g}, {verdict} "
-        "(`scripts/fidelity_seeds.py`; docs/layouts.md, section 6).",
-        "",
+        f"Taking for each layout whichever of its shipped placement and {drawn} drawn ones "
+        "(among those whose None and Human rows fit, run with every team) does best over "
+        f"those seeds (a choice flattered by the same seeds) gives {best_any.sum():g}"
     ]
+    breaking = best_any[best_any > best_text]
+    if breaking.empty:
+        reach = "reaches" if best_any.sum() >= bar else "does not reach"
+        text.append(f"; so the best choice among the placements tried {reach} {bar}")
+    else:
+        broken = ", ".join(
+            f"{name} {best_any[name]:g} against {best_text[name]:g}" for name in breaking.index
+        )
+        reach = "reaches" if best_text.sum() >= bar else "does not reach"
+        plural = "s" if len(breaking) > 1 else ""
+        text.append(
+            f", and {best_text.sum():g} among those that keep what the text says of the "
+            "layouts (docs/layouts.md, section 2; the best placement breaks it on "
+            f"{len(breaking)} layout{plural}: {broken}); so the best choice that keeps the "
+            f"text {reach} {bar}"
+        )
+    text.append(" under these rules (`scripts/fidelity_seeds.py`; docs/layouts.md, section 6).")
+    return ["".join(text), ""]
 
 
 def load_distance_readings() -> pd.DataFrame:

@@ -17,14 +17,18 @@ from atepomdp.report.data import load_dissertation_tables
 from atepomdp.report.departures import headline_over_placements, load_fidelity_seeds
 
 
-def _counts(rows: list[tuple[str, str, bool, list[int]]]) -> pd.DataFrame:
-    """Rows of the shipped file's shape from (layout, placement, shipped, per-seed counts)."""
+def _counts(
+    rows: list[tuple[str, str, bool, list[int]]], breaking: tuple[str, ...] = ()
+) -> pd.DataFrame:
+    """Rows of the shipped file's shape from (layout, placement, shipped, per-seed counts);
+    the placements in ``breaking`` break what the text says of their layout."""
     return pd.DataFrame(
         [
             {
                 "layout": layout,
                 "placement": placement,
                 "shipped": shipped,
+                "keeps_prose": placement not in breaking,
                 "seed": seed,
                 "within": n,
             }
@@ -53,18 +57,34 @@ def test_the_headline_over_seeds_and_the_best_placement_of_each_layout() -> None
     )
     text = headline_over_placements(_cells({"a": 12, "b": 8}), counts)[0]
     assert "a median of 14 of 20 cells within 2 SE (11 to 14; 80% is 16)" in text
-    assert "the 1 drawn ones" in text
-    assert "gives 16, so some choice among the placements tried reaches 16" in text
+    assert "its shipped placement and 1 drawn ones" in text
+    assert "gives 16; so the best choice among the placements tried reaches 16 under" in text
 
 
-def test_no_placement_reaches_the_bar_is_said_only_when_none_does() -> None:
+def test_the_bar_not_reached_is_said_only_when_no_choice_reaches_it() -> None:
     counts = _counts([("a", "A.H", True, [10, 11, 12]), ("a", "H.A", False, [12, 12, 9])])
     text = headline_over_placements(_cells({"a": 16}), counts)[0]  # 80% of 16 is 12.8: 13
     assert "median of 11 of 16" in text
-    assert "gives 12, so no choice among the placements tried reaches 13" in text
-    # one seed of the shipped layout at the bar is a choice that reaches it
-    reaching = _counts([("a", "A.H", True, [10, 11, 13]), ("a", "H.A", False, [12, 12, 9])])
-    assert "some choice" in headline_over_placements(_cells({"a": 16}), reaching)[0]
+    assert "gives 12; so the best choice among the placements tried does not reach 13" in text
+    # a placement whose median is at the bar reaches it
+    reaching = _counts([("a", "A.H", True, [10, 11, 13]), ("a", "H.A", False, [13, 13, 9])])
+    assert "tried reaches 13" in headline_over_placements(_cells({"a": 16}), reaching)[0]
+
+
+def test_placements_that_break_the_text_are_counted_apart() -> None:
+    # b's drawn placement does best (14) but breaks the text; keeping it, b gives 3
+    counts = _counts(
+        [
+            ("a", "A.H", True, [10, 10, 10]),
+            ("b", "B.H", True, [3, 2, 4]),
+            ("b", "HB.", False, [5, 4, 6]),
+        ],
+        breaking=("HB.",),
+    )
+    text = headline_over_placements(_cells({"a": 12, "b": 4}), counts)[0]  # bar 13
+    assert "gives 15, and 13 among those that keep what the text says" in text
+    assert "breaks it on 1 layout: b 5 against 3); so the best choice that keeps the text" in text
+    assert "keeps the text reaches 13 under these rules" in text
 
 
 def test_the_headline_is_not_read_against_other_layouts() -> None:
@@ -80,6 +100,7 @@ def test_the_shipped_counts_are_of_the_layouts_that_ship() -> None:
     assert set(shipped.index) == set(layouts.CHAPTER_4)
     for name in layouts.CHAPTER_4:
         assert shipped.loc[name, "placement"] == placement.of(layouts.load(name)).text(), name
+    assert shipped["keeps_prose"].all()  # what the text says of each layout, it keeps
     per = counts.groupby(["layout", "placement"])["seed"].apply(sorted)
     assert len({tuple(seeds) for seeds in per}) == 1  # every placement in the same seeds
 
