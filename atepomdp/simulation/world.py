@@ -95,6 +95,10 @@ class World:
         """Tasks neither completed nor claimed, in name order."""
         return [t for t in self.tasks if t not in self.completed and t not in self.claims]
 
+    def taken_by(self, task: str) -> str | None:
+        """Who completed ``task`` or is doing it, None while nobody has taken it."""
+        return self.completed.get(task, self.claims.get(task))
+
     def next_in_order(self) -> str | None:
         """The first task of the episode's order that is neither completed nor claimed."""
         return next(

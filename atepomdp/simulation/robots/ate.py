@@ -325,8 +325,7 @@ class AteRobot(BeliefRobot):
     def _misread(self) -> bool:
         """Whether the task it inferred last is one the person neither did nor does."""
         assert self.inferred is not None
-        world = self.world
-        by = world.completed.get(self.inferred, world.claims.get(self.inferred))
+        by = self.world.taken_by(self.inferred)
         return by is None or by == self.name
 
     def _reinitialise(self, view: View, wrong: str) -> None:

@@ -120,10 +120,7 @@ class FactoredAteRobot(IndicatingRobot):
     def _misread(self, tracker: Tracker, person: str) -> bool:
         """Whether the task it inferred for ``person`` last is one that person neither did
         nor does."""
-        if tracker.inferred is None:
-            return False
-        world = self.world
-        return world.completed.get(tracker.inferred, world.claims.get(tracker.inferred)) != person
+        return tracker.inferred is not None and self.world.taken_by(tracker.inferred) != person
 
     def _reinitialise(self, tracker: Tracker, sight: Sight) -> None:
         """The wrongly inferred task back on its list unless somebody did it, and that
@@ -131,8 +128,7 @@ class FactoredAteRobot(IndicatingRobot):
         blind, every person to be indicated again."""
         wrong = tracker.inferred
         assert wrong is not None
-        world = self.world
-        if wrong not in self.todo and wrong not in world.completed and wrong not in world.claims:
+        if wrong not in self.todo and self.world.taken_by(wrong) is None:
             self.todo.append(wrong)
         self.repick = False
         tracker.inferred, tracker.indicated, tracker.arrives = None, False, 0
