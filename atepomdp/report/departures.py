@@ -350,7 +350,7 @@ def headline_over_placements(cells: pd.DataFrame, seeds: pd.DataFrame) -> list[s
         plural = "s" if len(breaking) > 1 else ""
         text.append(
             f", and {best_text.sum():g} among those that keep what the text says of the "
-            "layouts (docs/layouts.md, section 2; the best placement breaks it on "
+            "layouts (docs/layouts.md, sections 2 and 4; the best placement breaks it on "
             f"{len(breaking)} layout{plural}: {broken}); so the best choice that keeps the "
             f"text {reach} {bar}"
         )
