@@ -14,6 +14,10 @@ and child processes (`track_child`). Three ways of ending are covered:
   kernel when its parent ends (Linux ``PR_SET_PDEATHSIG``); its handler kills its
   children, removes its folders and files and exits at once, because a pool worker
   that unwound would only wait for the next task.
+- Once the exception has unwound, the command-line tool ends at once (`end_now`), not
+  through Python's exit: an exception a signal raises can leave a lock held (inside a
+  pool's queue, say), and Python's exit joins each pool's manager thread, which may wait
+  on that lock for ever.
 - SIGKILL runs no code in the process. Every temporary folder and child is therefore
   also announced to a watcher process (started with the first folder, in a session of
   its own so Ctrl-C does not reach it) through a pipe that every process of the program
@@ -42,6 +46,7 @@ from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from types import FrameType
+from typing import NoReturn
 
 from atepomdp.errors import Terminated
 
@@ -221,6 +226,19 @@ def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
     """The main process's Ctrl-C: stop its workers, then unwind as Python does."""
     _stop_children()
     raise KeyboardInterrupt
+
+
+def end_now(code: int) -> NoReturn:
+    """End this process with exit status ``code`` at once, after an interruption has
+    unwound: the workers, children, folders and half-written files still registered go,
+    the output is flushed, and nothing a signal's exception may have left half done (a
+    lock held) is waited for, as Python's own exit would."""
+    _stop_children()
+    _clean_up()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(code)
 
 
 def end_on_signals() -> None:

@@ -182,3 +182,42 @@ def test_jobs_are_capped_at_the_usable_cores() -> None:
     with pytest.warns(UserWarning, match=f"jobs 1000 is more than the {cores} usable cores"):
         assert _lifetime.worker_count(1000) == cores
     assert _lifetime.worker_count(1) == 1
+
+
+def test_an_interrupted_command_ends_though_a_signal_left_a_pool_lock_held(
+    tmp_path: Path,
+) -> None:
+    """An exception a signal raises can leave a lock held: here the pool's queue of work
+    ids, as an interrupted `submit` would, while its manager thread then waits for that
+    lock. The command-line tool's end after an interruption does not wait for it (Python's
+    own exit would join that thread for ever): exit 143 and its one line."""
+    script = tmp_path / "interrupted.py"
+    script.write_text(
+        textwrap.dedent(
+            f"""
+            import sys, time
+            sys.path.insert(0, {str(Path(_lifetime.__file__).parents[1])!r})
+            from atepomdp._lifetime import worker_pool
+            from atepomdp.cli import _interrupted
+            from atepomdp.errors import Terminated
+
+            if __name__ == "__main__":
+                with worker_pool(2) as pool:
+                    pool.submit(time.sleep, 0.3)
+                    pool._work_ids.mutex.acquire()
+                    time.sleep(1.0)  # the task ends: the manager thread waits for the lock
+                    try:
+                        raise Terminated(15)
+                    except Terminated as exc:
+                        _interrupted(exc)
+            """
+        )
+    )
+    try:
+        done = subprocess.run(
+            [sys.executable, str(script)], capture_output=True, text=True, timeout=60
+        )
+    except subprocess.TimeoutExpired:
+        pytest.fail("the interrupted program hung at its exit")
+    assert done.returncode == 143, done.stderr
+    assert done.stderr.strip().splitlines()[-1] == "Terminated."

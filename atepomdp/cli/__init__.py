@@ -14,7 +14,7 @@ import warnings
 import click
 
 from atepomdp import __version__
-from atepomdp._lifetime import end_on_signals
+from atepomdp._lifetime import end_now, end_on_signals
 from atepomdp.errors import AtepomdpError, Terminated
 
 # subcommand name -> module under atepomdp.cli defining a click command named `command`
@@ -83,7 +83,9 @@ def main(argv: list[str] | None = None) -> None:
     """Run the CLI; user mistakes end with a message and exit 1, never a traceback.
 
     Ctrl-C exits 130 and SIGTERM / SIGHUP 128 + the signal (143 / 129), each after every
-    cleanup has run: no child process, worker or temporary folder is left behind.
+    cleanup has run: no child process, worker or temporary folder is left behind. Such an
+    end is at once (`end_now`), so a program that calls this function does not get
+    control back after an interruption.
     """
     shown = warnings.showwarning
     warnings.showwarning = _show_warning
@@ -123,7 +125,7 @@ def _interrupted(cause: BaseException | None) -> None:
     """
     if isinstance(cause, Terminated):
         click.echo("Terminated.", err=True)
-        sys.exit(128 + cause.signum)
+        end_now(128 + cause.signum)
     if isinstance(cause, KeyboardInterrupt):
         click.echo("Interrupted.", err=True)
-        sys.exit(130)
+        end_now(130)
